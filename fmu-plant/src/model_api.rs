@@ -1,0 +1,37 @@
+//! The boundary between the FMI layer (`fmi/`) and the model code.
+//!
+//! The FMI layer knows the call sequence, the variable table generated from
+//! `modelDescription/modelDescription.xml` (causality, variability, types, start values)
+//! and the C ABI. The model knows physics and value references (the generated `vr::*`
+//! constants) and nothing of FMI states, logging or C pointers. The layer guarantees, before
+//! calling any of these methods, that the value reference exists with the right type, that
+//! the variable may be set in the current FMI state, and that every real is finite.
+
+/// A co-simulation model driven by the FMI layer.
+pub trait CoSimModel: Clone + Send + 'static {
+    /// A model holding the start values of the model description.
+    fn new() -> Self;
+
+    fn get_real(&self, vr: u32) -> Option<f64>;
+    /// Set a real (input or parameter). `Err` carries a message for the log; the model
+    /// must be unchanged on error.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
+    fn get_integer(&self, vr: u32) -> Option<i32>;
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String>;
+    fn get_boolean(&self, vr: u32) -> Option<bool>;
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
+
+    /// Called at `fmi2ExitInitializationMode`: build the initial state from the
+    /// parameters (static equilibrium, initial speed and pose).
+    fn initialize(&mut self, start_time: f64) -> Result<(), String>;
+
+    /// Advance from `t` to `t + h` with the current inputs. `Err` leaves the model in an
+    /// unspecified but memory-safe state (the layer then reports fmi2Error).
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+
+    /// The complete model state (parameters, inputs, continuous and discrete states) as
+    /// bytes that hold no pointers.
+    fn serialize(&self) -> Vec<u8>;
+    /// Restore a state produced by [`CoSimModel::serialize`]; `Err` leaves `self` unchanged.
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String>;
+}
