@@ -1,0 +1,513 @@
+//! The plant: assembles body, tires, powertrain and brake, owns the state vector, and
+//! integrates it inside a communication step with fixed-step classical Runge-Kutta.
+//!
+//! Integrator: RK4 with equal substeps of at most `integrator_step` (5 ms by default) per
+//! communication step. The fastest modes are the wheel-spin/tire-relaxation oscillation
+//! (about 120 rad/s), the driveshaft/turbine mode (up to about 270 rad/s in fourth gear),
+//! the wheel hop (real eigenvalues down to about -150 1/s) and a braked wheel near
+//! standstill (-T_b / (omega_eps I_w), about -420 1/s). At 5 ms their |lambda h| is 0.6,
+//! 1.35, 0.75 and 2.1, inside RK4's stability region (2.78 on the real axis, 2.83 on the
+//! imaginary); the slip-relaxation lengths spare the tire the stiffness of quasi-static slip
+//! at low speed. Halving the step changes a 50 s slalom's final position by 1e-9 relative
+//! (measured with `cargo run --release -p fmu-plant --example slalom`). A fixed step
+//! makes the result a pure function of the//! inputs: the same inputs give the same outputs bit for bit.
+
+use crate::body::{self, BodyState, CornerForces, Geometry, CORNERS};
+use crate::params::Params;
+use crate::powertrain::{self, PowertrainState};
+use crate::{brake, tire};
+
+/// Number of continuous states.
+pub const NS: usize = 37;
+const I_XS: usize = 12;
+const I_WU: usize = 16;
+const I_OM: usize = 20;
+const I_KT: usize = 24;
+const I_TA: usize = 28;
+const I_PT: usize = 32;
+const I_VB: usize = 36;
+
+/// The driver's and the controller's commands.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// Road-wheel steering angle, both front wheels [rad].
+    pub steering_angle: f64,
+    /// Throttle [0, 1] (powertrain mode).
+    pub throttle: f64,
+    /// Brake pedal [0, 1].
+    pub brake: f64,
+    /// Total wheel torque, split evenly to the four wheels (torque mode) [N m]; negative
+    /// values brake.
+    pub drive_torque: f64,
+}
+
+/// Start conditions, settable before initialisation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StartConditions {
+    /// Throttle and brake through powertrain and brake (true), or direct wheel torque.
+    pub use_powertrain: bool,
+    /// Initial longitudinal speed [m/s].
+    pub initial_speed: f64,
+    /// Initial front-centre position (the point of eqs 2.31-2.32) [m].
+    pub initial_x: f64,
+    pub initial_y: f64,
+    /// Initial yaw [rad].
+    pub initial_yaw: f64,
+}
+
+impl Default for StartConditions {
+    fn default() -> Self {
+        Self { use_powertrain: true, initial_speed: 0.0, initial_x: 0.0, initial_y: 0.0, initial_yaw: 0.0 }
+    }
+}
+
+/// Everything the plant reports, computed at the state it describes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    pub x: f64,
+    pub y: f64,
+    pub X: f64,
+    pub Y: f64,
+    pub Z: f64,
+    pub psi: f64,
+    pub phi: f64,
+    pub theta: f64,
+    pub U: f64,
+    pub V: f64,
+    pub W: f64,
+    pub yaw_rate: f64,
+    pub roll_rate: f64,
+    pub pitch_rate: f64,
+    pub a_x: f64,
+    pub a_y: f64,
+    pub Fz: [f64; 4],
+    pub Fx: [f64; 4],
+    pub Fy: [f64; 4],
+    pub alpha: [f64; 4],
+    pub kappa: [f64; 4],
+    pub omega: [f64; 4],
+    pub engine_speed: f64,
+    pub gear: i32,
+    pub brake_pressure: f64,
+    pub brake_torque: f64,
+    pub wheel_torque: f64,
+}
+
+/// The fourteen-DoF truck.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plant {
+    pub params: Params,
+    pub start: StartConditions,
+    pub inputs: Inputs,
+    geometry: Geometry,
+    state: [f64; NS],
+    gear: i32,
+    since_shift: f64,
+    initialized: bool,
+    outputs: Outputs,
+}
+
+impl Default for Plant {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn unpack_body(s: &[f64; NS]) -> BodyState {
+    let mut b = BodyState {
+        u: s[0], v: s[1], w: s[2], p: s[3], q: s[4], r: s[5], phi: s[6], theta: s[7], psi: s[8],
+        x: s[9], y: s[10], z: s[11], ..Default::default()
+    };
+    b.x_susp.copy_from_slice(&s[I_XS..I_XS + 4]);
+    b.w_u.copy_from_slice(&s[I_WU..I_WU + 4]);
+    b.omega.copy_from_slice(&s[I_OM..I_OM + 4]);
+    b
+}
+
+fn pack_body(b: &BodyState, s: &mut [f64; NS]) {
+    s[..12].copy_from_slice(&[b.u, b.v, b.w, b.p, b.q, b.r, b.phi, b.theta, b.psi, b.x, b.y, b.z]);
+    s[I_XS..I_XS + 4].copy_from_slice(&b.x_susp);
+    s[I_WU..I_WU + 4].copy_from_slice(&b.w_u);
+    s[I_OM..I_OM + 4].copy_from_slice(&b.omega);
+}
+
+fn unpack_pt(s: &[f64; NS]) -> PowertrainState {
+    PowertrainState { omega_engine: s[I_PT], omega_turbine: s[I_PT + 1], fuel: s[I_PT + 2], shaft_twist: s[I_PT + 3] }
+}
+
+impl Plant {
+    /// A plant with default parameters and start values, not yet initialised.
+    pub fn new() -> Self {
+        let params = Params::default();
+        let geometry = Geometry::new(&params);
+        let mut p = Self {
+            params,
+            start: StartConditions::default(),
+            inputs: Inputs::default(),
+            geometry,
+            state: [0.0; NS],
+            gear: 1,
+            since_shift: 0.0,
+            initialized: false,
+            outputs: Outputs::default(),
+        };
+        // Outputs before initialisation describe the start state.
+        p.build_initial_state();
+        p
+    }
+
+    /// The state after [`Plant::initialize`]: static equilibrium at the initial pose,
+    /// rolling freely at the initial speed.
+    fn build_initial_state(&mut self) {
+        let p = &self.params;
+        let g = Geometry::new(p);
+        let st = self.start;
+        let u0 = st.initial_speed;
+        let (s, c) = st.initial_yaw.sin_cos();
+        let mut b = BodyState {
+            u: u0,
+            psi: st.initial_yaw,
+            x: st.initial_x - p.L_f * c,
+            y: st.initial_y - p.L_f * s,
+            z: g.z0,
+            ..Default::default()
+        };
+        b.x_susp = g.x_susp0;
+        b.omega = [u0 / p.R_t; 4];
+        let mut x = [0.0; NS];
+        pack_body(&b, &mut x);
+        let omega_shaft = powertrain::shaft_speed(p, u0 / p.R_t);
+        let gear = powertrain::settled_gear(p, omega_shaft, self.inputs.throttle);
+        let omega_t = omega_shaft * p.gear_ratio(gear);
+        let omega_e = omega_t.max(p.omega_idle);
+        x[I_PT] = omega_e;
+        x[I_PT + 1] = omega_t;
+        x[I_PT + 2] = powertrain::fuel_command(p, self.inputs.throttle, omega_e);
+        self.geometry = g;
+        self.state = x;
+        self.gear = gear;
+        self.since_shift = p.shift_min_interval;
+        self.outputs = self.evaluate(&self.state).1;
+    }
+
+    /// Validate the parameters and build the initial state.
+    pub fn initialize(&mut self) -> Result<(), String> {
+        self.params.validate()?;
+        for (n, v) in [("initial_speed", self.start.initial_speed), ("initial_x", self.start.initial_x),
+                       ("initial_y", self.start.initial_y), ("initial_yaw", self.start.initial_yaw)] {
+            if !v.is_finite() {
+                return Err(format!("{n} must be finite"));
+            }
+        }
+        if self.start.initial_speed < 0.0 || self.start.initial_speed > 40.0 {
+            return Err(format!("initial_speed {} m/s is outside [0, 40]", self.start.initial_speed));
+        }
+        self.build_initial_state();
+        self.initialized = true;
+        Ok(())
+    }
+
+    /// Whether [`Plant::initialize`] has run.
+    pub fn is_initialized(&self) -> bool {
+        self.initialized
+    }
+
+    /// The present outputs.
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+
+    /// The present gear (1..4), 0 in torque mode.
+    pub fn gear(&self) -> i32 {
+        if self.start.use_powertrain { self.gear } else { 0 }
+    }
+
+    /// State derivative and the outputs at state `x`.
+    fn evaluate(&self, x: &[f64; NS]) -> ([f64; NS], Outputs) {
+        let p = &self.params;
+        let g = &self.geometry;
+        let inp = &self.inputs;
+        let b = unpack_body(x);
+        let (sp, cp) = b.phi.sin_cos();
+        let (st, ct) = b.theta.sin_cos();
+
+        // Kinematic rates needed for the tire deflection rate (states only).
+        let dphi = b.p + (b.q * sp + b.r * cp) * st / ct;
+        let dtheta = b.q * cp - b.r * sp;
+        let dz = -b.u * st + b.v * sp * ct + b.w * cp * ct;
+        let h = body::wheel_centre_heights(g, &b);
+        let mut h_rate = [0.0; 4];
+        for i in 0..4 {
+            let w_s = b.w + b.p * g.y[i] - b.q * g.x_s[i];
+            let dxs = b.w_u[i] - w_s;
+            h_rate[i] = dz - ct * dtheta * g.x_s[i] + (cp * ct * dphi - sp * st * dtheta) * g.y[i]
+                + (sp * ct * dphi + cp * st * dtheta) * (g.d0[i] - b.x_susp[i]) + cp * ct * dxs;
+        }
+        let fz = body::tire_loads(p, &h, &h_rate);
+
+        // Brake (eqs 2.27-2.28) and drive torques.
+        let v_brake = x[I_VB];
+        let brake_cap = brake::brake_torque(p, v_brake);
+        let pt = unpack_pt(x);
+        let omega_mean = b.omega.iter().sum::<f64>() / 4.0;
+        let mut dpt = PowertrainState::default();
+        let drive_per_wheel = if self.start.use_powertrain {
+            let (d, out) = powertrain::derivatives(p, &pt, inp.throttle, omega_mean, self.gear);
+            dpt = d;
+            out.tau_driving / 4.0
+        } else {
+            inp.drive_torque.max(0.0) / 4.0
+        };
+        let torque_brake_cmd = if !self.start.use_powertrain && inp.drive_torque < 0.0 { -inp.drive_torque / 4.0 } else { 0.0 };
+
+        let mut f = CornerForces { fz, ..Default::default() };
+        let mut dx = [0.0; NS];
+        let mut out = Outputs::default();
+        for i in 0..4 {
+            let delta = if i < 2 { inp.steering_angle } else { 0.0 };
+            let (sd, cd) = delta.sin_cos();
+            let u_t = b.u - b.r * g.y[i];
+            let v_t = b.v + b.r * g.x[i];
+            let v_cx = u_t * cd + v_t * sd; // eq. 2.18 denominator
+            let v_cy = -u_t * sd + v_t * cd; // eq. 2.18 numerator
+            let r_omega = p.R_t * b.omega[i];
+            let (kt, ta) = (x[I_KT + i], x[I_TA + i]);
+            let (dk, da) = tire::slip_rates(p, kt, ta, v_cx, v_cy, r_omega);
+            dx[I_KT + i] = dk;
+            dx[I_TA + i] = da;
+            let (k_eff, ta_eff) = tire::effective_slip(p, kt, ta, v_cx, v_cy, r_omega, fz[i]);
+            let tf = tire::combined(p, k_eff, ta_eff, fz[i]); // eqs 2.16-2.17
+            f.fx_wheel[i] = tf.fx;
+            f.fx[i] = tf.fx * cd - tf.fy * sd;
+            f.fy[i] = tf.fx * sd + tf.fy * cd;
+            f.torque[i] = drive_per_wheel + brake::opposing(p, brake_cap + torque_brake_cmd, b.omega[i]);
+            out.Fx[i] = tf.fx;
+            out.Fy[i] = tf.fy;
+            out.alpha[i] = ta_eff.atan();
+            out.kappa[i] = k_eff;
+        }
+        let (db, acc) = body::rates(p, g, &b, &f);
+        pack_body(&db, &mut dx);
+        dx[I_PT] = dpt.omega_engine;
+        dx[I_PT + 1] = dpt.omega_turbine;
+        dx[I_PT + 2] = dpt.fuel;
+        dx[I_PT + 3] = dpt.shaft_twist;
+        dx[I_VB] = brake::volume_rate(p, inp.brake, v_brake);
+
+        let (ss, cs) = b.psi.sin_cos();
+        out.x = b.x + p.L_f * cs;
+        out.y = b.y + p.L_f * ss;
+        out.X = b.x;
+        out.Y = b.y;
+        out.Z = b.z;
+        out.psi = b.psi;
+        out.phi = b.phi;
+        out.theta = b.theta;
+        out.U = b.u;
+        out.V = b.v;
+        out.W = b.w;
+        out.yaw_rate = b.r;
+        out.roll_rate = b.p;
+        out.pitch_rate = b.q;
+        out.a_x = acc[0];
+        out.a_y = acc[1];
+        out.Fz = fz;
+        out.omega = b.omega;
+        out.engine_speed = if self.start.use_powertrain { pt.omega_engine } else { 0.0 };
+        out.gear = self.gear();
+        out.brake_pressure = brake::wheel_cylinder_pressure(p, v_brake);
+        out.brake_torque = brake_cap;
+        out.wheel_torque = 4.0 * drive_per_wheel;
+        (dx, out)
+    }
+
+    /// Advance by `h` seconds with the present inputs (equal RK4 substeps of at most
+    /// `integrator_step`). Fails, leaving a finite but unspecified state, if the state stops
+    /// being finite.
+    pub fn step(&mut self, h: f64) -> Result<(), String> {
+        if !(h > 0.0) || !h.is_finite() {
+            return Err(format!("step size {h} must be positive and finite"));
+        }
+        let n = (h / self.params.integrator_step - 1e-9).ceil().max(1.0) as usize;
+        let dt = h / n as f64;
+        for _ in 0..n {
+            let x = self.state;
+            let k1 = self.evaluate(&x).0;
+            let k2 = self.evaluate(&axpy(&x, 0.5 * dt, &k1)).0;
+            let k3 = self.evaluate(&axpy(&x, 0.5 * dt, &k2)).0;
+            let k4 = self.evaluate(&axpy(&x, dt, &k3)).0;
+            let mut next = x;
+            for j in 0..NS {
+                next[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+            next[I_VB] = next[I_VB].max(0.0);
+            if next.iter().any(|v| !v.is_finite()) {
+                return Err("the plant state became non-finite".into());
+            }
+            self.state = next;
+            self.discrete_update(dt);
+        }
+        self.outputs = self.evaluate(&self.state).1;
+        Ok(())
+    }
+
+    /// Shift logic between substeps: a gear change keeps the transmission output speed and
+    /// re-synchronises the turbine (the shift clutch absorbs the difference).
+    fn discrete_update(&mut self, dt: f64) {
+        self.since_shift += dt;
+        if !self.start.use_powertrain || self.since_shift < self.params.shift_min_interval {
+            return;
+        }
+        let p = &self.params;
+        let omega_mean = self.state[I_OM..I_OM + 4].iter().sum::<f64>() / 4.0;
+        let next = powertrain::shift_logic(p, self.gear, powertrain::shaft_speed(p, omega_mean), self.inputs.throttle);
+        if next != self.gear {
+            self.state[I_PT + 1] *= p.gear_ratio(next) / p.gear_ratio(self.gear);
+            self.gear = next;
+            self.since_shift = 0.0;
+        }
+    }
+
+    /// Complete state as bytes (no pointers): magic, version, then little-endian f64s.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut v: Vec<f64> = Vec::with_capacity(200);
+        v.extend(self.params.to_vec());
+        let s = &self.start;
+        v.extend([s.use_powertrain as u8 as f64, s.initial_speed, s.initial_x, s.initial_y, s.initial_yaw]);
+        let i = &self.inputs;
+        v.extend([i.steering_angle, i.throttle, i.brake, i.drive_torque]);
+        v.extend(self.state);
+        v.extend([self.gear as f64, self.since_shift, self.initialized as u8 as f64]);
+        let mut out = Vec::with_capacity(12 + 8 * v.len());
+        out.extend_from_slice(b"AGVP");
+        out.extend_from_slice(&1u32.to_le_bytes());
+        out.extend_from_slice(&(v.len() as u32).to_le_bytes());
+        for x in v {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out
+    }
+
+    /// Restore from [`Plant::to_bytes`]; `Err` leaves `self` unchanged.
+    pub fn from_bytes(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let n_p = Params::NAMES.len();
+        let expect = n_p + 5 + 4 + NS + 3;
+        if bytes.len() < 12 || &bytes[..4] != b"AGVP" {
+            return Err("not a serialised agv_plant state (bad magic)".into());
+        }
+        let ver = u32::from_le_bytes(bytes[4..8].try_into().unwrap());
+        let len = u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize;
+        if ver != 1 || len != expect || bytes.len() != 12 + 8 * len {
+            return Err(format!("serialised state has version {ver} and {len} values; expected version 1 and {expect}"));
+        }
+        let v: Vec<f64> = bytes[12..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        let params = Params::from_slice(&v[..n_p]).ok_or("parameter block of the wrong length")?;
+        let mut k = n_p;
+        let start = StartConditions {
+            use_powertrain: v[k] != 0.0, initial_speed: v[k + 1], initial_x: v[k + 2], initial_y: v[k + 3], initial_yaw: v[k + 4],
+        };
+        k += 5;
+        let inputs = Inputs { steering_angle: v[k], throttle: v[k + 1], brake: v[k + 2], drive_torque: v[k + 3] };
+        k += 4;
+        let mut state = [0.0; NS];
+        state.copy_from_slice(&v[k..k + NS]);
+        k += NS;
+        let gear = v[k];
+        if !(1.0..=4.0).contains(&gear) || gear.fract() != 0.0 {
+            return Err(format!("serialised gear {gear} is not 1..4"));
+        }
+        let mut restored = Self {
+            geometry: Geometry::new(&params),
+            params, start, inputs, state,
+            gear: gear as i32,
+            since_shift: v[k + 1],
+            initialized: v[k + 2] != 0.0,
+            outputs: Outputs::default(),
+        };
+        restored.outputs = restored.evaluate(&restored.state).1;
+        *self = restored;
+        Ok(())
+    }
+
+    /// The value of a real variable (parameter, start condition, input or output) by its
+    /// FMI name.
+    pub fn get_real(&self, name: &str) -> Option<f64> {
+        if let Some(v) = self.params.get(name) {
+            return Some(v);
+        }
+        let o = &self.outputs;
+        let corner = |prefix: &str, arr: &[f64; 4]| -> Option<f64> {
+            let suffix = name.strip_prefix(prefix)?.strip_prefix('_')?;
+            CORNERS.iter().position(|c| *c == suffix).map(|i| arr[i])
+        };
+        Some(match name {
+            "initial_speed" => self.start.initial_speed,
+            "initial_x" => self.start.initial_x,
+            "initial_y" => self.start.initial_y,
+            "initial_yaw" => self.start.initial_yaw,
+            "steering_angle" => self.inputs.steering_angle,
+            "throttle" => self.inputs.throttle,
+            "brake" => self.inputs.brake,
+            "drive_torque" => self.inputs.drive_torque,
+            "x" => o.x, "y" => o.y, "X" => o.X, "Y" => o.Y, "Z" => o.Z,
+            "psi" => o.psi, "phi" => o.phi, "theta" => o.theta,
+            "U" => o.U, "V" => o.V, "W" => o.W,
+            "yaw_rate" => o.yaw_rate, "roll_rate" => o.roll_rate, "pitch_rate" => o.pitch_rate,
+            "a_x" => o.a_x, "a_y" => o.a_y,
+            "engine_speed" => o.engine_speed,
+            "brake_pressure" => o.brake_pressure,
+            "brake_torque" => o.brake_torque,
+            "wheel_torque" => o.wheel_torque,
+            _ => return corner("Fz", &o.Fz)
+                .or_else(|| corner("Fx", &o.Fx))
+                .or_else(|| corner("Fy", &o.Fy))
+                .or_else(|| corner("alpha", &o.alpha))
+                .or_else(|| corner("kappa", &o.kappa))
+                .or_else(|| corner("omega", &o.omega)),
+        })
+    }
+
+    /// Set a real parameter, start condition or input by its FMI name. Parameters and
+    /// start conditions take effect at [`Plant::initialize`]; inputs at the next step.
+    pub fn set_real(&mut self, name: &str, value: f64) -> Result<(), String> {
+        if !value.is_finite() {
+            return Err(format!("{name}: value {value} is not finite"));
+        }
+        if let Some(slot) = self.params.get_mut(name) {
+            *slot = value;
+            return Ok(());
+        }
+        let slot = match name {
+            "initial_speed" => &mut self.start.initial_speed,
+            "initial_x" => &mut self.start.initial_x,
+            "initial_y" => &mut self.start.initial_y,
+            "initial_yaw" => &mut self.start.initial_yaw,
+            "steering_angle" => &mut self.inputs.steering_angle,
+            "throttle" => {
+                if !(0.0..=1.0).contains(&value) {
+                    return Err(format!("throttle {value} is outside [0, 1]"));
+                }
+                &mut self.inputs.throttle
+            }
+            "brake" => {
+                if !(0.0..=1.0).contains(&value) {
+                    return Err(format!("brake {value} is outside [0, 1]"));
+                }
+                &mut self.inputs.brake
+            }
+            "drive_torque" => &mut self.inputs.drive_torque,
+            _ => return Err(format!("{name} is not a settable real of the plant")),
+        };
+        *slot = value;
+        Ok(())
+    }
+}
+
+#[inline]
+fn axpy(x: &[f64; NS], a: f64, k: &[f64; NS]) -> [f64; NS] {
+    let mut y = *x;
+    for j in 0..NS {
+        y[j] += a * k[j];
+    }
+    y
+}
