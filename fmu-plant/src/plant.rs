@@ -10,7 +10,8 @@
 //! imaginary); the slip-relaxation lengths spare the tire the stiffness of quasi-static slip
 //! at low speed. Halving the step changes a 50 s slalom's final position by 1e-9 relative
 //! (measured with `cargo run --release -p fmu-plant --example slalom`). A fixed step
-//! makes the result a pure function of the//! inputs: the same inputs give the same outputs bit for bit.
+//! makes the result a pure function of the
+//! inputs: the same inputs give the same outputs bit for bit.
 
 use crate::body::{self, BodyState, CornerForces, Geometry, CORNERS};
 use crate::params::Params;
