@@ -8,8 +8,8 @@
 //! standstill (-T_b / (omega_eps I_w), about -420 1/s). At 5 ms their |lambda h| is 0.6,
 //! 1.35, 0.75 and 2.1, inside RK4's stability region (2.78 on the real axis, 2.83 on the
 //! imaginary); the slip-relaxation lengths spare the tire the stiffness of quasi-static slip
-//! at low speed. Halving the step changes a 50 s slalom's final position by 1e-9 relative
-//! (measured with `cargo run --release -p fmu-plant --example slalom`). A fixed step
+//! at low speed. Going from 5 ms to 2 ms changes a 50 s slalom's final position by less than 1e-8
+//! relative (measured with `cargo run --release -p fmu-plant --example slalom -- 0.002`). A fixed step
 //! makes the result a pure function of the
 //! inputs: the same inputs give the same outputs bit for bit.
 
