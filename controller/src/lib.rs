@@ -1,1 +1,2 @@
 //! agv
+pub mod report;

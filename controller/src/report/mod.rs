@@ -1,0 +1,5 @@
+//! Results a person looks at: SVG charts ([`svg`]) and the standard plant figure of a
+//! time-series CSV ([`timeseries`]).
+
+pub mod svg;
+pub mod timeseries;
