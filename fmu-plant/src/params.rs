@@ -174,6 +174,18 @@ pub struct Params {
     /// Scaling of the full-load engine torque map [-]. 1 = CHR map; a calibration knob of
     /// the acceleration limit (eq. 6.17).
     pub engine_torque_scale: f64,
+    /// Torque-converter capacity factor K(w_r) at speed ratios 0, 0.25, 0.5, 0.75, 0.9 and
+    /// 1.0 [rad/s / sqrt(N m)] (eq. 2.21; pump torque (w_pump / K)^2). CHR: 15, 15, 15, 16,
+    /// 18, 35. CAL: 28, 25.2, 18.3, 16.25, 16.7, 35 (looser at stall, slightly tighter near
+    /// coupling), found with the full-throttle upshift speeds by the coordinate search of
+    /// `fmu-plant/examples/calib_accel.rs` so that the full-throttle acceleration follows
+    /// eq. 6.17 (within 0.25 m/s^2 over 5-25 m/s, band 0.4) with a top speed of 28.9 m/s.
+    pub tc_K_0: f64,
+    pub tc_K_025: f64,
+    pub tc_K_05: f64,
+    pub tc_K_075: f64,
+    pub tc_K_09: f64,
+    pub tc_K_1: f64,
     /// Engine idle speed [rad/s]: 750 rpm (6.5 L diesel).
     pub omega_idle: f64,
     /// Start of the governor fuel cut [rad/s]: 2800 rpm. CAL: puts the governed top speed in third gear near 29 m/s (Fig. 6.1); CHR cuts above about 2700 rpm.
@@ -212,9 +224,10 @@ pub struct Params {
     pub shift_up_1_lo: f64,
     pub shift_up_2_lo: f64,
     pub shift_up_3_lo: f64,
-    /// Upshift shaft speeds at full throttle [rad/s]: 1->2 and 2->3 near 2500 rpm turbine
-    /// speed (11 and 18.5 m/s); 3->4 above the governed speed in third (31 m/s), so that
-    /// full throttle holds third and the top speed is governor-limited near 29 m/s (Fig. 6.1).
+    /// Upshift shaft speeds at full throttle [rad/s]: 1->2 at 7.7 m/s and 2->3 at 19.4 m/s
+    /// road speed (CAL, with the converter curve, see `tc_K_0`); 3->4 above the governed
+    /// speed in third (31 m/s), so that full throttle holds third and the top speed is
+    /// governor-limited near 29 m/s (Fig. 6.1).
     pub shift_up_1_hi: f64,
     pub shift_up_2_hi: f64,
     pub shift_up_3_hi: f64,
@@ -337,6 +350,12 @@ impl Default for Params {
             I_engine: 0.8,
             I_turbine: 0.25,
             engine_torque_scale: 1.0,
+            tc_K_0: 28.0,
+            tc_K_025: 25.2,
+            tc_K_05: 18.3,
+            tc_K_075: 16.25,
+            tc_K_09: 16.7,
+            tc_K_1: 35.0,
             omega_idle: 750.0 * rpm,
             omega_gov_start: 2800.0 * rpm,
             omega_gov_end: 2950.0 * rpm,
@@ -357,8 +376,8 @@ impl Default for Params {
             shift_up_1_lo: shaft(4.0),
             shift_up_2_lo: shaft(8.0),
             shift_up_3_lo: shaft(12.0),
-            shift_up_1_hi: shaft(11.0),
-            shift_up_2_hi: shaft(18.5),
+            shift_up_1_hi: shaft(7.7),
+            shift_up_2_hi: shaft(19.4),
             shift_up_3_hi: shaft(31.0),
             shift_hysteresis: shaft(2.0),
             shift_min_interval: 1.0,
@@ -411,7 +430,7 @@ param_names!(
     pKy1, pKy2, pHy1, pVy1, pCx1, pDx1, pDx2, pEx1, pEx2, pEx3, pEx4, pKx1, pKx2, pKx3, rBx1,
     rBx2, rCx1, rEx1, rEx2, rBy1, rBy2, rBy3, rCy1, rEy1, rEy2, rHy1, rHy2, sigma_kappa,
     sigma_alpha, v_low, k_v_low, f_roll, CdA, rho_air, g, I_engine, I_turbine,
-    engine_torque_scale, omega_idle, omega_gov_start, omega_gov_end, omega_idle_band,
+    engine_torque_scale, tc_K_0, tc_K_025, tc_K_05, tc_K_075, tc_K_09, tc_K_1, omega_idle, omega_gov_start, omega_gov_end, omega_idle_band,
     tau_turbo, engine_friction_0, engine_friction_1, gear_ratio_1, gear_ratio_2, gear_ratio_3,
     gear_ratio_4, gear_efficiency, churning_loss, k_shaft, b_shaft, r_differential,
     e_differential, shift_up_1_lo, shift_up_2_lo, shift_up_3_lo, shift_up_1_hi, shift_up_2_hi,
@@ -449,7 +468,7 @@ impl Params {
             ("k_tire", self.k_tire), ("R_t", self.R_t), ("I_w", self.I_w),
             ("FNOMIN", self.FNOMIN), ("LFZO", self.LFZO), ("sigma_kappa", self.sigma_kappa),
             ("sigma_alpha", self.sigma_alpha), ("I_engine", self.I_engine),
-            ("I_turbine", self.I_turbine), ("tau_turbo", self.tau_turbo),
+            ("I_turbine", self.I_turbine), ("tau_turbo", self.tau_turbo), ("tc_K_0", self.tc_K_0), ("tc_K_025", self.tc_K_025), ("tc_K_05", self.tc_K_05), ("tc_K_075", self.tc_K_075), ("tc_K_09", self.tc_K_09), ("tc_K_1", self.tc_K_1),
             ("k_shaft", self.k_shaft), ("r_differential", self.r_differential),
             ("brake_mc_area", self.brake_mc_area), ("brake_Cq", self.brake_Cq),
             ("brake_pw_c1", self.brake_pw_c1), ("brake_dp_reg", self.brake_dp_reg),

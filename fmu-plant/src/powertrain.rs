@@ -11,9 +11,8 @@ use crate::params::Params;
 /// governor band where the fuel controller cuts the fuel anyway.
 const ENGINE_MAP_RPM: [f64; 12] = [0.0, 800.0, 1000.0, 1200.0, 1400.0, 1600.0, 1800.0, 2000.0, 2200.0, 2400.0, 2500.0, 3000.0];
 const ENGINE_MAP_NM: [f64; 12] = [300.0, 382.0, 579.0, 706.0, 774.0, 793.0, 774.0, 728.0, 664.0, 593.0, 558.0, 450.0];
-/// Torque-converter capacity factor K(w_r) [rad/s / sqrt(N m)], CHR.
+/// Speed ratios of the capacity-factor curve (values are parameters `tc_K_*`).
 const TC_K_SR: [f64; 6] = [0.0, 0.25, 0.5, 0.75, 0.9, 1.0];
-const TC_K: [f64; 6] = [15.0, 15.0, 15.0, 16.0, 18.0, 35.0];
 /// Torque-converter torque ratio alpha(w_r), CHR (coupling region 1.0 above w_r = 1).
 const TC_TR_SR: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 const TC_TR: [f64; 5] = [2.0, 1.8, 1.5, 1.15, 1.0];
@@ -71,20 +70,24 @@ pub fn engine_torque(p: &Params, fuel: f64, omega_engine: f64) -> f64 {
     fuel.clamp(0.0, 1.0) * full - (p.engine_friction_0 + p.engine_friction_1 * omega_engine.max(0.0))
 }
 
+fn tc_k(p: &Params) -> [f64; 6] {
+    [p.tc_K_0, p.tc_K_025, p.tc_K_05, p.tc_K_075, p.tc_K_09, p.tc_K_1]
+}
+
 /// Pump and turbine torques of the torque converter, eqs 2.21-2.23. Returns
 /// (tau_pump, tau_turbine). Above w_r = 1 the converter runs as a fluid coupling in reverse
 /// (engine braking) with the coupling-point capacity factor.
-pub fn torque_converter(omega_pump: f64, omega_turbine: f64) -> (f64, f64) {
+pub fn torque_converter(p: &Params, omega_pump: f64, omega_turbine: f64) -> (f64, f64) {
     let wp = omega_pump.max(1e-3);
     let wr = (omega_turbine / wp).max(0.0); // eq. 2.23
     if wr <= 1.0 {
-        let k = interp(&TC_K_SR, &TC_K, wr);
+        let k = interp(&TC_K_SR, &tc_k(p), wr);
         let tp = (wp / k).powi(2); // eq. 2.21, sign(1 - w_r) = +1
         (tp, interp(&TC_TR_SR, &TC_TR, wr) * tp) // eq. 2.22
     } else {
         // Overrun: the turbine drives the pump. Capacity referred to the turbine, with a
         // smooth onset from w_r = 1 (the capacity factor there is 35).
-        let k = TC_K[5];
+        let k = p.tc_K_1;
         let slip = omega_turbine - wp;
         let tp = -(slip * (omega_turbine / k).powi(2) / (slip + 0.05 * omega_turbine + 1e-6)).max(0.0);
         (tp, tp)
@@ -134,7 +137,7 @@ pub fn settled_gear(p: &Params, omega_shaft: f64, throttle: f64) -> i32 {
 pub fn derivatives(p: &Params, s: &PowertrainState, throttle: f64, omega_wheel_mean: f64, gear: i32) -> (PowertrainState, PowertrainOutput) {
     let fuel_cmd = fuel_command(p, throttle, s.omega_engine);
     let tau_engine = engine_torque(p, s.fuel, s.omega_engine);
-    let (tau_pump, tau_turbine) = torque_converter(s.omega_engine, s.omega_turbine);
+    let (tau_pump, tau_turbine) = torque_converter(p, s.omega_engine, s.omega_turbine);
     let ratio = p.gear_ratio(gear);
     let omega_out = s.omega_turbine / ratio;
     let omega_shaft = shaft_speed(p, omega_wheel_mean); // eq. 2.26
@@ -163,11 +166,12 @@ mod tests {
 
     #[test]
     fn stall_torque_ratio_and_coupling() {
-        let (tp, tt) = torque_converter(150.0, 0.0);
-        assert!((tp - 100.0).abs() < 1e-9 && (tt / tp - 2.0).abs() < 1e-12);
-        let (tp1, tt1) = torque_converter(150.0, 150.0);
-        assert!((tp1 - (150.0f64 / 35.0).powi(2)).abs() < 1e-9 && (tt1 - tp1).abs() < 1e-12);
-        let (tpo, _) = torque_converter(150.0, 160.0);
+        let p = Params::default();
+        let (tp, tt) = torque_converter(&p, 150.0, 0.0);
+        assert!((tp - (150.0f64 / p.tc_K_0).powi(2)).abs() < 1e-9 && (tt / tp - 2.0).abs() < 1e-12);
+        let (tp1, tt1) = torque_converter(&p, 150.0, 150.0);
+        assert!((tp1 - (150.0f64 / p.tc_K_1).powi(2)).abs() < 1e-9 && (tt1 - tp1).abs() < 1e-12);
+        let (tpo, _) = torque_converter(&p, 150.0, 160.0);
         assert!(tpo < 0.0, "overrun brakes the turbine");
     }
 
