@@ -4,7 +4,7 @@
 //! Types, enums, the callback struct, the event-info struct, the opaque handles and one
 //! function-pointer type per `fmi2*` function. Both the exporting FMU (`fmu-plant`) and
 //! the importer (`controller::fmu`) use these definitions; nothing else lives here.
-#![allow(non_camel_case_types, non_snake_case)]
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
 use std::os::raw::{c_char, c_int, c_uint, c_void};
 
@@ -256,10 +256,11 @@ pub type fmi2GetBooleanStatusTYPE =
 pub type fmi2GetStringStatusTYPE =
     unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
 
-/// Names of the functions a Co-Simulation FMU exports (the common ones, section 2.1,
-/// and the Co-Simulation ones, section 4.2). The Model-Exchange-only functions are not
-/// required of a CS FMU; ours exports them too, answering fmi2Error (all 36 of the
-/// common + CS + ME sets are resolvable).
+/// Names of the 34 functions a Co-Simulation FMU exports: the 25 common ones (section
+/// 2.1, including FMU-state get/set/serialization and directional derivatives) and the 9
+/// Co-Simulation ones (section 4.2). This is exactly the set fmpy 0.3.32 resolves when it
+/// loads a Co-Simulation FMU (`_FMU2` + `FMU2Slave`). The 10 Model-Exchange-only functions
+/// (section 3.2) are not part of it and `agv_plant` does not export them.
 pub const FMI2_CS_FUNCTIONS: &[&str] = &[
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
