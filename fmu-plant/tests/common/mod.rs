@@ -14,7 +14,7 @@ use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
 pub use agv_plant::fmi::exports::*;
-pub use agv_plant::fmi::vars::{Causality, StartValue, VarType, GUID, VARIABLES};
+pub use agv_plant::fmi::vars::{self, Causality, StartValue, VarType, GUID, VARIABLES};
 pub use agv_plant::vr;
 pub use fmi_sys::fmi2Status::{self, *};
 pub use fmi_sys::*;
