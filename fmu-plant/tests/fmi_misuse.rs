@@ -53,6 +53,9 @@ fn reach(s: S) -> Fmu {
 
 type Call = fn(&Fmu) -> fmi2Status;
 
+/// A misuse: the expected message fragment and the call.
+type Case = (&'static str, Box<dyn Fn(&Fmu) -> fmi2Status>);
+
 /// Each function with valid arguments, and the states where the FMI 2.0 CS state table
 /// allows it (written from the standard, independently of the FMU's own masks).
 fn calls() -> Vec<(&'static str, Call, &'static [S])> {
@@ -169,9 +172,7 @@ fn null_component_is_refused_without_crash() {
 
 #[test]
 fn null_arguments_are_refused() {
-    let f = reach(S::StepComplete);
-    let mut v = 0.0;
-    let cases: Vec<(&str, Box<dyn Fn(&Fmu) -> fmi2Status>)> = vec![
+    let cases: Vec<Case> = vec![
         ("vr[] = NULL", Box::new(|f| unsafe { fmi2GetReal(f.c, null(), 1, &mut 0.0) })),
         ("value[] = NULL", Box::new(|f| unsafe { fmi2GetReal(f.c, &vr::x, 1, null_mut()) })),
         ("value[] = NULL", Box::new(|f| unsafe { fmi2SetReal(f.c, &vr::steering_angle, 1, null()) })),
@@ -191,7 +192,6 @@ fn null_arguments_are_refused() {
         ("value = NULL", Box::new(|f| unsafe { fmi2GetStatus(f.c, 0, null_mut()) })),
         ("value = NULL", Box::new(|f| unsafe { fmi2GetBooleanStatus(f.c, 3, null_mut()) })),
     ];
-    drop(f);
     for (needle, case) in cases {
         let f = reach(S::StepComplete);
         assert_eq!(case(&f), fmi2Error, "{needle}");
@@ -201,13 +201,11 @@ fn null_arguments_are_refused() {
     let f = reach(S::StepComplete);
     assert_eq!(unsafe { fmi2GetReal(f.c, null(), 0, null_mut()) }, fmi2OK);
     assert_eq!(unsafe { fmi2SetReal(f.c, null(), 0, null()) }, fmi2OK);
-    v += 1.0;
-    assert!(v > 0.0);
 }
 
 #[test]
 fn unknown_value_references_and_wrong_types_are_refused() {
-    let cases: Vec<(&str, Box<dyn Fn(&Fmu) -> fmi2Status>)> = vec![
+    let cases: Vec<Case> = vec![
         ("unknown value reference 99999", Box::new(|f| unsafe { fmi2GetReal(f.c, &99999, 1, &mut 0.0) })),
         ("unknown value reference 99999", Box::new(|f| unsafe { fmi2SetReal(f.c, &99999, 1, &0.0) })),
         ("unknown value reference 99999", Box::new(|f| unsafe { fmi2GetInteger(f.c, &99999, 1, &mut 0) })),
@@ -321,16 +319,14 @@ fn parameters_only_before_initialization_outputs_never() {
     let f = reach(S::Init);
     assert_eq!(f.set_real(vr::initial_speed, 5.0), fmi2OK);
     assert_eq!(f.get_real(vr::initial_speed), 5.0);
-    for s in [S::StepComplete] {
-        let f = reach(s);
-        let before = f.get_real(vr::M_s);
-        assert_eq!(f.set_real(vr::M_s, 2000.0), fmi2Error);
-        f.assert_logged("cannot be set in state StepComplete");
-        assert_eq!(f.get_real(vr::M_s), before);
-        let f = reach(s);
-        assert_eq!(unsafe { fmi2SetBoolean(f.c, &vr::use_powertrain, 1, &fmi2False) }, fmi2Error);
-        f.assert_logged("cannot be set");
-    }
+    let f = reach(S::StepComplete);
+    let before = f.get_real(vr::M_s);
+    assert_eq!(f.set_real(vr::M_s, 2000.0), fmi2Error);
+    f.assert_logged("cannot be set in state StepComplete");
+    assert_eq!(f.get_real(vr::M_s), before);
+    let f = reach(S::StepComplete);
+    assert_eq!(unsafe { fmi2SetBoolean(f.c, &vr::use_powertrain, 1, &fmi2False) }, fmi2Error);
+    f.assert_logged("cannot be set");
     for s in [S::Instantiated, S::Init, S::StepComplete] {
         let f = reach(s);
         assert_eq!(f.set_real(vr::x, 1.0), fmi2Error, "output in {s:?}");

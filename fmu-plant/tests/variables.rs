@@ -104,8 +104,7 @@ fn build_rules_refuse_bad_model_descriptions() {
         }),
         ("fmiVersion", XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"")),
         ("is not allowed", XML.replace("causality=\"input\" variability=\"continuous\"", "causality=\"input\" variability=\"fixed\"")),
-        ("must not have a start value", XML.replace("initial=\"calculated\" description=\"Engaged gear", "initial=\"calculated\" description=\"Engaged gear")
-            .replace("<Integer/>", "<Integer start=\"1\"/>")),
+        ("must not have a start value", XML.replace("<Integer/>", "<Integer start=\"1\"/>")),
     ];
     for (needle, xml) in cases {
         assert_ne!(xml, XML, "case {needle:?} did not change the XML");

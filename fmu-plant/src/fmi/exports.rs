@@ -11,7 +11,14 @@
 //! `fmi2Instantiate` and the `fmi2Get*Status` functions take their C enum arguments
 //! (`fmi2Type`, `fmi2StatusKind`) as `c_int`, which is ABI-identical, so that an out-of-range
 //! value from the host is a checked error instead of an invalid Rust enum.
-#![allow(non_snake_case)]
+//!
+//! # Safety
+//!
+//! The contract of every function is the FMI 2.0 C API: the component is NULL or a pointer
+//! returned by `fmi2Instantiate` and not yet freed, used by one thread at a time; array
+//! arguments are NULL or hold at least `n` elements; strings are NULL or NUL-terminated.
+//! NULL is checked everywhere; the rest cannot be checked from inside the FMU.
+#![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use std::ffi::CStr;
 use std::os::raw::{c_char, c_int};
@@ -25,6 +32,7 @@ use super::logging::{Logger, CAT_ERROR};
 use super::snapshot::Snapshot;
 use super::state::{self, FmiState};
 use super::vars::GUID;
+use crate::model_api::CoSimModel;
 
 type Inst = Instance<crate::ExportedModel>;
 
@@ -44,12 +52,22 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Run `f` on the instance behind `c`, containing any panic.
+/// [`guarded_model`] for the exported model.
 unsafe fn guarded(c: fmi2Component, func: &str, f: impl FnOnce(&mut Inst) -> fmi2Status) -> fmi2Status {
+    guarded_model(c, func, f)
+}
+
+/// Run `f` on the instance behind `c`, containing any panic: the instance goes to `Fatal`,
+/// the panic message is logged and the call answers `fmi2Fatal`.
+unsafe fn guarded_model<M: CoSimModel>(
+    c: fmi2Component,
+    func: &str,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
     }
-    let inst = c as *mut Inst;
+    let inst = c as *mut Instance<M>;
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(status) => status,
         Err(payload) => {
@@ -99,12 +117,12 @@ unsafe fn state_box<'a>(p: fmi2FMUstate) -> Option<&'a mut StateBox> {
 
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
-    b"default\0".as_ptr() as *const c_char
+    c"default".as_ptr()
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
-    b"2.0\0".as_ptr() as *const c_char
+    c"2.0".as_ptr()
 }
 
 #[no_mangle]
@@ -672,3 +690,69 @@ const _: [(); 0] = {
     let _: fmi2CancelStepTYPE = fmi2CancelStep;
     []
 };
+
+#[cfg(test)]
+mod tests {
+    //! A panic inside the model must not cross the C boundary.
+    use super::*;
+    use crate::fmi::instance::Instance;
+
+    /// A model whose step panics.
+    #[derive(Clone)]
+    struct Panicky(crate::plant::Plant);
+
+    impl CoSimModel for Panicky {
+        fn new() -> Self {
+            Panicky(crate::plant::Plant::new())
+        }
+        fn get_real(&self, vr: u32) -> Option<f64> {
+            self.0.get_real(vr)
+        }
+        fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+            self.0.set_real(vr, value)
+        }
+        fn get_integer(&self, vr: u32) -> Option<i32> {
+            self.0.get_integer(vr)
+        }
+        fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
+            self.0.set_integer(vr, value)
+        }
+        fn get_boolean(&self, vr: u32) -> Option<bool> {
+            self.0.get_boolean(vr)
+        }
+        fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
+            self.0.set_boolean(vr, value)
+        }
+        fn initialize(&mut self, t: f64) -> Result<(), String> {
+            self.0.initialize(t)
+        }
+        fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
+            panic!("model bug")
+        }
+        fn serialize(&self) -> Vec<u8> {
+            self.0.serialize()
+        }
+        fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
+            self.0.deserialize(bytes)
+        }
+    }
+
+    #[test]
+    fn a_panic_becomes_fmi2fatal_and_the_instance_is_fatal() {
+        let log = Logger::new(None, std::ptr::null_mut(), "panicky", false);
+        let inst: Box<Instance<Panicky>> = Box::new(Instance::new(log, None).unwrap());
+        let c = Box::into_raw(inst) as fmi2Component;
+        unsafe {
+            let run = |f: &dyn Fn(&mut Instance<Panicky>) -> fmi2Status| guarded_model::<Panicky>(c, "test", f);
+            assert_eq!(run(&|i| i.setup_experiment(None, 0.0, None)), fmi2OK);
+            assert_eq!(run(&|i| i.enter_initialization_mode()), fmi2OK);
+            assert_eq!(run(&|i| i.exit_initialization_mode()), fmi2OK);
+            assert_eq!(run(&|i| i.do_step(0.0, 0.1)), fmi2Fatal);
+            assert_eq!((*(c as *mut Instance<Panicky>)).state(), FmiState::Fatal);
+            // In Fatal nothing but fmi2FreeInstance is allowed.
+            assert_eq!(run(&|i| i.reset()), fmi2Error);
+            assert_eq!(run(&|i| i.do_step(0.0, 0.1)), fmi2Error);
+            drop(Box::from_raw(c as *mut Instance<Panicky>));
+        }
+    }
+}
