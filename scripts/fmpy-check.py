@@ -4,7 +4,9 @@
 1. ``validate_fmu`` must report no problems (they are printed, exit status 1 otherwise).
 2. ``simulate_fmu(fmu)`` with default arguments must run (DefaultExperiment: 0..10 s, 0.01 s).
 3. A short run with ``debug_logging=True`` exercises the FMU's logger through fmpy's callback.
-4. The scripted run: steering_angle = 0.05 sin(2 pi 0.5 t) rad, throttle = 0.3,
+4. The shared library exports every function of ``FMI2_CS_FUNCTIONS`` (fmi-sys/src/lib.rs), and
+   FMU state get/set and (de)serialization through fmpy's ``FMU2Slave`` replay bit for bit.
+5. The scripted run: steering_angle = 0.05 sin(2 pi 0.5 t) rad, throttle = 0.3,
    start value initial_speed = 10 m/s, communication step 0.01 s, stop time 5 s. It writes
    ``--output`` (time and every output, in model-description order) and ``--inputs-out``
    (``time,steering_angle,throttle``), all floats as Python ``repr`` (round-trip exact).
@@ -27,13 +29,17 @@ interpolates linearly at its own communication points, reproduces the same input
 """
 
 import argparse
+import ctypes
 import csv
 import math
 import os
+import re
+import shutil
 import sys
 
 import numpy as np
-from fmpy import read_model_description, simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 STOP_TIME = 5.0
@@ -54,6 +60,67 @@ def check_finite(result, what):
         column = np.asarray(result[name], dtype=float)
         if not np.all(np.isfinite(column)):
             fail(f"{what}: non-finite values in {name}")
+
+
+def check_exports(root, unzipdir, md):
+    """Every function the Co-Simulation FMU must export is resolvable in the shared library."""
+    src = open(os.path.join(root, "fmi-sys", "src", "lib.rs")).read()
+    block = src[src.index("pub const FMI2_CS_FUNCTIONS"):]
+    names = re.findall(r'"(fmi2\w+)"', block[:block.index("];")])
+    if len(names) != 34:
+        fail(f"expected 34 names in FMI2_CS_FUNCTIONS, found {len(names)}")
+    lib = ctypes.CDLL(os.path.join(unzipdir, "binaries", "linux64", md.coSimulation.modelIdentifier + ".so"))
+    missing = [n for n in names if not hasattr(lib, n)]
+    if missing:
+        fail(f"the shared library does not export {missing}")
+    print(f"exports: all {len(names)} FMI 2.0 Co-Simulation functions resolvable")
+
+
+def check_fmu_state(unzipdir, md):
+    """Save at t1, run to t2, restore, run again: identical; the same from serialized bytes
+    restored into a second instance."""
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+
+    def slave(name):
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        fmu.instantiate()
+        return fmu
+
+    def run(fmu, k0, n):
+        rows = []
+        for k in range(k0, k0 + n):
+            t = k * STEP
+            fmu.setReal([vrs["steering_angle"], vrs["throttle"]],
+                        [STEER_AMPLITUDE * math.sin(2.0 * math.pi * STEER_FREQUENCY * t), THROTTLE])
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+            rows.append(fmu.getReal(outputs))
+        return rows
+
+    a = slave("a")
+    a.setupExperiment(startTime=0.0)
+    a.setReal([vrs["initial_speed"]], [INITIAL_SPEED])
+    a.enterInitializationMode()
+    a.exitInitializationMode()
+    run(a, 0, 100)
+    state = a.getFMUstate()
+    first = run(a, 100, 100)
+    a.setFMUstate(state)
+    if run(a, 100, 100) != first:
+        fail("fmpy: restoring the FMU state did not replay the run bit for bit")
+    blob = a.serializeFMUstate(state)
+    a.freeFMUstate(state)
+    b = slave("b")
+    restored = b.deSerializeFMUstate(blob)
+    b.setFMUstate(restored)
+    b.freeFMUstate(restored)
+    if run(b, 100, 100) != first:
+        fail("fmpy: the serialized FMU state did not replay the run bit for bit in a new instance")
+    for fmu in (a, b):
+        fmu.terminate()
+        fmu.freeInstance()
+    print(f"FMU state via fmpy: restore and serialize ({len(blob)} bytes) replay bit for bit")
 
 
 def main():
@@ -83,6 +150,13 @@ def main():
     logged = simulate_fmu(args.fmu, stop_time=0.03, debug_logging=True)
     check_finite(logged, "simulation with debug logging")
     print("simulate_fmu (debug_logging=True): ran")
+
+    unzipdir = extract(args.fmu)
+    try:
+        check_exports(root, unzipdir, md)
+        check_fmu_state(unzipdir, md)
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
 
     times = [i * STEP for i in range(int(round(STOP_TIME / STEP)) + 1)]
     steering = [STEER_AMPLITUDE * math.sin(2.0 * math.pi * STEER_FREQUENCY * t) for t in times]

@@ -94,6 +94,17 @@ fn get_fmu_state_reuses_a_given_state() {
     run(&f, 10, 10);
     assert_eq!(unsafe { fmi2SetFMUstate(f.c, s) }, fmi2OK);
     assert_eq!(f.output_bits(), expected, "the reused state holds the newer snapshot");
+    // fmi2DeSerializeFMUstate reuses a given state the same way.
+    let bytes = serialize(&f, s);
+    run(&f, 10, 10);
+    let mut into = save(&f);
+    let before = into;
+    let st = unsafe { fmi2DeSerializeFMUstate(f.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut into) };
+    assert_eq!(st, fmi2OK);
+    assert_eq!(into, before);
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, into) }, fmi2OK);
+    assert_eq!(f.output_bits(), expected);
+    free(&f, into);
     free(&f, s);
     let mut none: fmi2FMUstate = null_mut();
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut none) }, fmi2OK, "freeing NULL is harmless");

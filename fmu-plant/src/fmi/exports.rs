@@ -516,10 +516,17 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         }
         let Some(bytes) = slice(serializedState as *const u8, size) else { return inst.null_argument(F, "serializedState") };
         let Some(slot) = FMUstate.as_mut() else { return inst.null_argument(F, "FMUstate") };
+        if !slot.is_null() && state_box(*slot).is_none() {
+            return inst.fail(F, "*FMUstate is neither NULL nor an FMU state of this FMU");
+        }
         match Snapshot::deserialize(bytes) {
+            // As in fmi2GetFMUstate (and fmpy's deSerializeFMUstate): a non-NULL *FMUstate is
+            // an earlier state of this FMU, reused; NULL gets a new allocation.
             Ok(snapshot) => {
-                // Always a new allocation: the value of *FMUstate on input is ignored.
-                *slot = Box::into_raw(Box::new(StateBox { tag: STATE_TAG, snapshot })) as fmi2FMUstate;
+                match state_box(*slot) {
+                    Some(b) => b.snapshot = snapshot,
+                    None => *slot = Box::into_raw(Box::new(StateBox { tag: STATE_TAG, snapshot })) as fmi2FMUstate,
+                }
                 fmi2OK
             }
             Err(e) => inst.fail(F, e),
