@@ -5,11 +5,22 @@
 //! and the C ABI. The model knows physics and value references (the generated `vr::*`
 //! constants) and nothing of FMI states, logging or C pointers. The layer guarantees, before
 //! calling any of these methods, that the value reference exists with the right type, that
-//! the variable may be set in the current FMI state, and that every real is finite.
+//! the variable may be set in the current FMI state, and that every real is finite and
+//! inside the variable's `min`/`max` of the XML.
+//!
+//! Start values: `fmi2Instantiate` and `fmi2Reset` build the model as `M::new()` followed by
+//! `set_real`/`set_integer`/`set_boolean` of the XML start value of every input and
+//! parameter, so the XML is the single source of start values and whatever `new()` puts
+//! there is overwritten. (`new()` may read them itself with `fmi::vars::start_real(vr)`.)
+//! A start value the model refuses makes `fmi2Instantiate` fail with a log line.
+//!
+//! Every variable of the XML must be answered by `get_*` in every state (inputs and
+//! parameters too); the tests check this for the whole table.
 
 /// A co-simulation model driven by the FMI layer.
 pub trait CoSimModel: Clone + Send + 'static {
-    /// A model holding the start values of the model description.
+    /// A model in its just-instantiated state. The FMI layer then applies the start values of
+    /// the model description (see the module documentation).
     fn new() -> Self;
 
     fn get_real(&self, vr: u32) -> Option<f64>;
