@@ -259,3 +259,28 @@ fn variable_communication_step_sizes() {
     assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut last) }, fmi2OK);
     assert!((last - t).abs() < 1e-12);
 }
+
+#[test]
+fn outputs_read_in_initialization_mode_follow_the_parameters() {
+    // Reading outputs in Initialization Mode gives the initial values for the parameters
+    // set so far, the same as after fmi2ExitInitializationMode.
+    let a = Fmu::new();
+    let b = Fmu::new();
+    for f in [&a, &b] {
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
+        }
+    }
+    let default = a.output_bits();
+    assert_eq!(a.set_reals(&[vr::initial_speed, vr::initial_x], &[7.0, 3.0]), fmi2OK);
+    assert_eq!(b.set_reals(&[vr::initial_speed, vr::initial_x], &[7.0, 3.0]), fmi2OK);
+    let in_init = a.output_bits();
+    assert_ne!(in_init, default, "the initial outputs follow the new parameters");
+    unsafe {
+        assert_eq!(fmi2ExitInitializationMode(a.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(b.c), fmi2OK);
+    }
+    assert_eq!(a.output_bits(), in_init);
+    assert_eq!(b.output_bits(), in_init);
+}

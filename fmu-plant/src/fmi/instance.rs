@@ -34,6 +34,9 @@ pub struct Instance<M: CoSimModel> {
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
     pub(crate) last_successful_time: f64,
+    /// In Initialization Mode: inputs or parameters changed since the model last ran
+    /// `initialize`, so the initial outputs must be recomputed before they are read.
+    init_dirty: bool,
     resource_dir: Option<String>,
 }
 
@@ -161,6 +164,7 @@ impl<M: CoSimModel> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
+            init_dirty: false,
             resource_dir,
         })
     }
@@ -250,6 +254,7 @@ impl<M: CoSimModel> Instance<M> {
         }
         self.log.call(|| F.to_string());
         self.state = FmiState::InitializationMode;
+        self.init_dirty = true;
         fmi2OK
     }
 
@@ -259,8 +264,8 @@ impl<M: CoSimModel> Instance<M> {
             return s;
         }
         self.log.call(|| F.to_string());
-        if let Err(e) = self.model.initialize(self.start_time) {
-            return self.fail(F, format!("model initialization failed: {e}"));
+        if let Err(s) = self.refresh_initial(F) {
+            return s;
         }
         self.time = self.start_time;
         self.last_successful_time = self.start_time;
@@ -300,6 +305,19 @@ impl<M: CoSimModel> Instance<M> {
         }
     }
 
+    /// In Initialization Mode, run the model's `initialize` if inputs or parameters changed
+    /// since it last ran, so that outputs read there are the initial values (the
+    /// InitialUnknowns) for the current parameters. `initialize` is idempotent by contract.
+    fn refresh_initial(&mut self, func: &str) -> Result<(), fmi2Status> {
+        if self.state == FmiState::InitializationMode && self.init_dirty {
+            if let Err(e) = self.model.initialize(self.start_time) {
+                return Err(self.fail(func, format!("model initialization failed: {e}")));
+            }
+            self.init_dirty = false;
+        }
+        Ok(())
+    }
+
     /// The variable behind `vr` if it exists and has type `ty`.
     fn variable(&mut self, func: &str, vr: u32, ty: VarType) -> Result<&'static VarInfo, fmi2Status> {
         match vars::lookup(vr) {
@@ -317,6 +335,9 @@ impl<M: CoSimModel> Instance<M> {
     /// `fmi2GetReal/Integer/Boolean`: `out[i]` = value of `vrs[i]`.
     pub fn get<T: FmiValue>(&mut self, func: &str, vrs: &[u32], out: &mut [T]) -> fmi2Status {
         if let Err(s) = self.allowed(func, state::GET_VALUES) {
+            return s;
+        }
+        if let Err(s) = self.refresh_initial(func) {
             return s;
         }
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
@@ -374,6 +395,9 @@ impl<M: CoSimModel> Instance<M> {
                 let what = if undo { "nothing was set" } else { "the model could not restore the previous values" };
                 return self.fail(func, format!("the model refused {name} = {x:?}: {e}; {what}"));
             }
+        }
+        if !vrs.is_empty() {
+            self.init_dirty = true;
         }
         fmi2OK
     }
@@ -533,5 +557,6 @@ impl<M: CoSimModel> Instance<M> {
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;
         self.last_successful_time = s.last_successful_time;
+        self.init_dirty = true;
     }
 }
