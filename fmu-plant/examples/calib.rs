@@ -6,9 +6,9 @@ fn hold(p: &mut Plant, u: f64) { p.inputs.drive_torque = (4000.0 * (u - p.output
 
 fn min_load(u: f64, delta_deg: f64, over: &[(&str, f64)]) -> f64 {
     let mut p = Plant::new();
-    for (n, v) in over { p.set_real(n, *v).unwrap(); }
+    for (n, v) in over { p.set_named(n, *v).unwrap(); }
     p.start.initial_speed = u; p.start.use_powertrain = false;
-    p.initialize().unwrap();
+    p.init().unwrap();
     let d = delta_deg.to_radians();
     let rate = 10f64.to_radians();
     let mut t = 0.0; let h = 0.01; let mut m = f64::INFINITY;
@@ -41,8 +41,8 @@ fn main() {
     // Lateral load transfer at steady small steer.
     for u in [15.0, 20.0] {
         let mut p = Plant::new();
-        for (n, v) in &over { p.set_real(n, *v).unwrap(); }
-        p.start.initial_speed = u; p.start.use_powertrain = false; p.initialize().unwrap();
+        for (n, v) in &over { p.set_named(n, *v).unwrap(); }
+        p.start.initial_speed = u; p.start.use_powertrain = false; p.init().unwrap();
         let fz0 = p.outputs().Fz;
         for _ in 0..600 { p.inputs.steering_angle = 0.01; hold(&mut p, u); p.step(0.01).unwrap(); }
         let o = p.outputs();
@@ -51,8 +51,8 @@ fn main() {
     }
     // Acceleration limits: full throttle from rest then full brake from top speed.
     let mut p = Plant::new();
-    for (n, v) in &over { p.set_real(n, *v).unwrap(); }
-    p.initialize().unwrap();
+    for (n, v) in &over { p.set_named(n, *v).unwrap(); }
+    p.init().unwrap();
     let mut acc = vec![]; let mut t = 0.0;
     while t < 70.0 { p.inputs.throttle = 1.0; p.step(0.01).unwrap(); t += 0.01; acc.push((p.outputs().U, p.outputs().a_x)); }
     let top = p.outputs().U;

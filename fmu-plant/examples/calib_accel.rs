@@ -10,8 +10,8 @@ fn a_thesis(u: f64) -> f64 { -1.28e-4 * u.powi(3) + 8.59e-3 * u * u - 0.2257 * u
 
 fn measure(x: &[f64]) -> (f64, Vec<f64>, f64) {
     let mut p = Plant::new();
-    for (n, v) in NAMES.iter().zip(x) { p.set_real(n, *v).unwrap(); }
-    p.initialize().unwrap();
+    for (n, v) in NAMES.iter().zip(x) { p.set_named(n, *v).unwrap(); }
+    p.init().unwrap();
     let mut data = vec![];
     for _ in 0..6000 { p.inputs.throttle = 1.0; p.step(0.01).unwrap(); data.push((p.outputs().U, p.outputs().a_x)); }
     let top = p.outputs().U;

@@ -6,7 +6,7 @@ fn main() {
     let mut p = Plant::new();
     p.params.integrator_step = step;
     p.start.initial_speed = 20.0; p.start.use_powertrain = false;
-    p.initialize().unwrap();
+    p.init().unwrap();
     let t0 = std::time::Instant::now();
     let h = 0.01; let mut t = 0.0;
     while t < 50.0 - 1e-9 {

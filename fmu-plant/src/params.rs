@@ -412,6 +412,20 @@ macro_rules! param_names {
             pub fn get_mut(&mut self, name: &str) -> Option<&mut f64> {
                 match name { $(stringify!($f) => Some(&mut self.$f),)* _ => None }
             }
+            /// The parameter at position `i` of [`Params::NAMES`].
+            pub fn get_at(&self, i: usize) -> Option<f64> {
+                let mut k = 0usize;
+                $( if i == k { return Some(self.$f); } k += 1; )*
+                let _ = k;
+                None
+            }
+            /// A mutable reference to the parameter at position `i` of [`Params::NAMES`].
+            pub fn get_at_mut(&mut self, i: usize) -> Option<&mut f64> {
+                let mut k = 0usize;
+                $( if i == k { return Some(&mut self.$f); } k += 1; )*
+                let _ = k;
+                None
+            }
             /// All values in [`Params::NAMES`] order (for serialisation).
             pub fn to_vec(&self) -> Vec<f64> { vec![$(self.$f),*] }
             /// Restore from [`Params::to_vec`] output; `None` on a length mismatch.

@@ -157,7 +157,7 @@ impl Plant {
         p
     }
 
-    /// The state after [`Plant::initialize`]: static equilibrium at the initial pose,
+    /// The state after [`Plant::init`]: static equilibrium at the initial pose,
     /// rolling freely at the initial speed.
     fn build_initial_state(&mut self) {
         let p = &self.params;
@@ -192,7 +192,7 @@ impl Plant {
     }
 
     /// Validate the parameters and build the initial state.
-    pub fn initialize(&mut self) -> Result<(), String> {
+    pub fn init(&mut self) -> Result<(), String> {
         self.params.validate()?;
         for (n, v) in [("initial_speed", self.start.initial_speed), ("initial_x", self.start.initial_x),
                        ("initial_y", self.start.initial_y), ("initial_yaw", self.start.initial_yaw)] {
@@ -208,7 +208,7 @@ impl Plant {
         Ok(())
     }
 
-    /// Whether [`Plant::initialize`] has run.
+    /// Whether [`Plant::init`] has run.
     pub fn is_initialized(&self) -> bool {
         self.initialized
     }
@@ -430,77 +430,133 @@ impl Plant {
         Ok(())
     }
 
-    /// The value of a real variable (parameter, start condition, input or output) by its
-    /// FMI name.
-    pub fn get_real(&self, name: &str) -> Option<f64> {
-        if let Some(v) = self.params.get(name) {
-            return Some(v);
-        }
+    /// The value of a real variable.
+    pub fn get(&self, var: RealVar) -> f64 {
         let o = &self.outputs;
-        let corner = |prefix: &str, arr: &[f64; 4]| -> Option<f64> {
-            let suffix = name.strip_prefix(prefix)?.strip_prefix('_')?;
-            CORNERS.iter().position(|c| *c == suffix).map(|i| arr[i])
-        };
-        Some(match name {
-            "initial_speed" => self.start.initial_speed,
-            "initial_x" => self.start.initial_x,
-            "initial_y" => self.start.initial_y,
-            "initial_yaw" => self.start.initial_yaw,
-            "steering_angle" => self.inputs.steering_angle,
-            "throttle" => self.inputs.throttle,
-            "brake" => self.inputs.brake,
-            "drive_torque" => self.inputs.drive_torque,
-            "x" => o.x, "y" => o.y, "X" => o.X, "Y" => o.Y, "Z" => o.Z,
-            "psi" => o.psi, "phi" => o.phi, "theta" => o.theta,
-            "U" => o.U, "V" => o.V, "W" => o.W,
-            "yaw_rate" => o.yaw_rate, "roll_rate" => o.roll_rate, "pitch_rate" => o.pitch_rate,
-            "a_x" => o.a_x, "a_y" => o.a_y,
-            "engine_speed" => o.engine_speed,
-            "brake_pressure" => o.brake_pressure,
-            "brake_torque" => o.brake_torque,
-            "wheel_torque" => o.wheel_torque,
-            _ => return corner("Fz", &o.Fz)
-                .or_else(|| corner("Fx", &o.Fx))
-                .or_else(|| corner("Fy", &o.Fy))
-                .or_else(|| corner("alpha", &o.alpha))
-                .or_else(|| corner("kappa", &o.kappa))
-                .or_else(|| corner("omega", &o.omega)),
-        })
+        match var {
+            RealVar::Param(i) => self.params.get_at(i).unwrap_or(f64::NAN),
+            RealVar::InitialSpeed => self.start.initial_speed,
+            RealVar::InitialX => self.start.initial_x,
+            RealVar::InitialY => self.start.initial_y,
+            RealVar::InitialYaw => self.start.initial_yaw,
+            RealVar::SteeringAngle => self.inputs.steering_angle,
+            RealVar::Throttle => self.inputs.throttle,
+            RealVar::Brake => self.inputs.brake,
+            RealVar::DriveTorque => self.inputs.drive_torque,
+            RealVar::Out(v) => match v {
+                OutVar::x => o.x, OutVar::y => o.y, OutVar::X => o.X, OutVar::Y => o.Y, OutVar::Z => o.Z,
+                OutVar::psi => o.psi, OutVar::phi => o.phi, OutVar::theta => o.theta,
+                OutVar::U => o.U, OutVar::V => o.V, OutVar::W => o.W,
+                OutVar::yaw_rate => o.yaw_rate, OutVar::roll_rate => o.roll_rate, OutVar::pitch_rate => o.pitch_rate,
+                OutVar::a_x => o.a_x, OutVar::a_y => o.a_y,
+                OutVar::engine_speed => o.engine_speed, OutVar::brake_pressure => o.brake_pressure,
+                OutVar::brake_torque => o.brake_torque, OutVar::wheel_torque => o.wheel_torque,
+                OutVar::Fz(i) => o.Fz[i as usize], OutVar::Fx(i) => o.Fx[i as usize], OutVar::Fy(i) => o.Fy[i as usize],
+                OutVar::alpha(i) => o.alpha[i as usize], OutVar::kappa(i) => o.kappa[i as usize], OutVar::omega(i) => o.omega[i as usize],
+            },
+        }
     }
 
-    /// Set a real parameter, start condition or input by its FMI name. Parameters and
-    /// start conditions take effect at [`Plant::initialize`]; inputs at the next step.
-    pub fn set_real(&mut self, name: &str, value: f64) -> Result<(), String> {
+    /// Set a real parameter, start condition or input. Parameters and start conditions
+    /// take effect at [`Plant::init`]; inputs at the next step. Outputs are refused.
+    pub fn set(&mut self, var: RealVar, value: f64) -> Result<(), String> {
         if !value.is_finite() {
-            return Err(format!("{name}: value {value} is not finite"));
+            return Err(format!("value {value} is not finite"));
         }
-        if let Some(slot) = self.params.get_mut(name) {
-            *slot = value;
-            return Ok(());
-        }
-        let slot = match name {
-            "initial_speed" => &mut self.start.initial_speed,
-            "initial_x" => &mut self.start.initial_x,
-            "initial_y" => &mut self.start.initial_y,
-            "initial_yaw" => &mut self.start.initial_yaw,
-            "steering_angle" => &mut self.inputs.steering_angle,
-            "throttle" => {
-                if !(0.0..=1.0).contains(&value) {
-                    return Err(format!("throttle {value} is outside [0, 1]"));
-                }
-                &mut self.inputs.throttle
+        let slot = match var {
+            RealVar::Param(i) => self.params.get_at_mut(i).ok_or("no such parameter")?,
+            RealVar::InitialSpeed => &mut self.start.initial_speed,
+            RealVar::InitialX => &mut self.start.initial_x,
+            RealVar::InitialY => &mut self.start.initial_y,
+            RealVar::InitialYaw => &mut self.start.initial_yaw,
+            RealVar::SteeringAngle => &mut self.inputs.steering_angle,
+            RealVar::Throttle | RealVar::Brake if !(0.0..=1.0).contains(&value) => {
+                return Err(format!("{value} is outside [0, 1]"));
             }
-            "brake" => {
-                if !(0.0..=1.0).contains(&value) {
-                    return Err(format!("brake {value} is outside [0, 1]"));
-                }
-                &mut self.inputs.brake
-            }
-            "drive_torque" => &mut self.inputs.drive_torque,
-            _ => return Err(format!("{name} is not a settable real of the plant")),
+            RealVar::Throttle => &mut self.inputs.throttle,
+            RealVar::Brake => &mut self.inputs.brake,
+            RealVar::DriveTorque => &mut self.inputs.drive_torque,
+            RealVar::Out(_) => return Err("outputs cannot be set".into()),
         };
         *slot = value;
         Ok(())
+    }
+
+    /// The value of a real variable by its FMI name.
+    pub fn get_named(&self, name: &str) -> Option<f64> {
+        RealVar::by_name(name).map(|v| self.get(v))
+    }
+
+    /// Set a real variable by its FMI name (see [`Plant::set`]).
+    pub fn set_named(&mut self, name: &str, value: f64) -> Result<(), String> {
+        let var = RealVar::by_name(name).ok_or_else(|| format!("{name} is not a real variable of the plant"))?;
+        self.set(var, value).map_err(|e| format!("{name}: {e}"))
+    }
+}
+
+/// A real variable of the plant, resolved once from its FMI name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RealVar {
+    /// Position in [`Params::NAMES`].
+    Param(usize),
+    InitialSpeed,
+    InitialX,
+    InitialY,
+    InitialYaw,
+    SteeringAngle,
+    Throttle,
+    Brake,
+    DriveTorque,
+    Out(OutVar),
+}
+
+/// An output of the plant; per-corner ones carry the corner index of [`CORNERS`].
+#[allow(non_camel_case_types)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutVar {
+    x, y, X, Y, Z, psi, phi, theta, U, V, W, yaw_rate, roll_rate, pitch_rate, a_x, a_y,
+    engine_speed, brake_pressure, brake_torque, wheel_torque,
+    Fz(u8), Fx(u8), Fy(u8), alpha(u8), kappa(u8), omega(u8),
+}
+
+impl RealVar {
+    /// The variable called `name` (the flat names of the model description).
+    pub fn by_name(name: &str) -> Option<Self> {
+        if let Some(i) = Params::NAMES.iter().position(|n| *n == name) {
+            return Some(RealVar::Param(i));
+        }
+        let corner = |prefix: &str| -> Option<u8> {
+            let suffix = name.strip_prefix(prefix)?.strip_prefix('_')?;
+            CORNERS.iter().position(|c| *c == suffix).map(|i| i as u8)
+        };
+        use OutVar as O;
+        Some(match name {
+            "initial_speed" => RealVar::InitialSpeed,
+            "initial_x" => RealVar::InitialX,
+            "initial_y" => RealVar::InitialY,
+            "initial_yaw" => RealVar::InitialYaw,
+            "steering_angle" => RealVar::SteeringAngle,
+            "throttle" => RealVar::Throttle,
+            "brake" => RealVar::Brake,
+            "drive_torque" => RealVar::DriveTorque,
+            "x" => RealVar::Out(O::x), "y" => RealVar::Out(O::y), "X" => RealVar::Out(O::X),
+            "Y" => RealVar::Out(O::Y), "Z" => RealVar::Out(O::Z), "psi" => RealVar::Out(O::psi),
+            "phi" => RealVar::Out(O::phi), "theta" => RealVar::Out(O::theta), "U" => RealVar::Out(O::U),
+            "V" => RealVar::Out(O::V), "W" => RealVar::Out(O::W), "yaw_rate" => RealVar::Out(O::yaw_rate),
+            "roll_rate" => RealVar::Out(O::roll_rate), "pitch_rate" => RealVar::Out(O::pitch_rate),
+            "a_x" => RealVar::Out(O::a_x), "a_y" => RealVar::Out(O::a_y),
+            "engine_speed" => RealVar::Out(O::engine_speed), "brake_pressure" => RealVar::Out(O::brake_pressure),
+            "brake_torque" => RealVar::Out(O::brake_torque), "wheel_torque" => RealVar::Out(O::wheel_torque),
+            _ => {
+                let out = corner("Fz").map(O::Fz)
+                    .or_else(|| corner("Fx").map(O::Fx))
+                    .or_else(|| corner("Fy").map(O::Fy))
+                    .or_else(|| corner("alpha").map(O::alpha))
+                    .or_else(|| corner("kappa").map(O::kappa))
+                    .or_else(|| corner("omega").map(O::omega))?;
+                RealVar::Out(out)
+            }
+        })
     }
 }
 

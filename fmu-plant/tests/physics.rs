@@ -11,7 +11,7 @@ fn plant(speed: f64, powertrain: bool) -> Plant {
     let mut p = Plant::new();
     p.start.initial_speed = speed;
     p.start.use_powertrain = powertrain;
-    p.initialize().unwrap();
+    p.init().unwrap();
     p
 }
 
