@@ -254,10 +254,10 @@ fn instantiate_accepts_resource_locations_and_hands_back_the_environment() {
         unsafe { assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK) };
         let msgs = f.messages();
         assert!(!msgs.is_empty(), "logging on: the calls are traced");
-        // The logger dereferences the environment as the Captured it was given: a changed
-        // pointer would not have recorded anything here.
-        assert!(msgs.iter().all(|m| m.env_ok && m.instance == "test"), "{msgs:#?}");
+        // The logger records only under an environment handed to fmi2Instantiate.
+        assert!(msgs.iter().all(|m| m.instance == "test"), "{msgs:#?}");
     }
+    assert_eq!(*FOREIGN_ENVIRONMENTS.lock().unwrap(), 0, "the FMU changed the componentEnvironment");
 }
 
 #[test]

@@ -10,6 +10,7 @@
 
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int, c_void};
+use std::collections::HashSet;
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
@@ -26,13 +27,35 @@ pub struct Message {
     pub category: String,
     pub instance: String,
     pub text: String,
-    pub env_ok: bool,
 }
 
 /// What the logger records; its address is the componentEnvironment.
 #[derive(Default)]
 pub struct Captured {
     pub messages: Mutex<Vec<Message>>,
+}
+
+/// Addresses of the live `Captured` environments handed to fmi2Instantiate. The logger only
+/// dereferences an environment found here, so a changed pointer is detected, not followed.
+static ENVIRONMENTS: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
+/// Logger calls whose environment was not one handed to fmi2Instantiate.
+pub static FOREIGN_ENVIRONMENTS: Mutex<usize> = Mutex::new(0);
+
+fn register(env: &Captured, live: bool) {
+    let mut set = ENVIRONMENTS.lock().unwrap();
+    let set = set.get_or_insert_with(HashSet::new);
+    let addr = env as *const Captured as usize;
+    if live {
+        set.insert(addr);
+    } else {
+        set.remove(&addr);
+    }
+}
+
+impl Drop for Captured {
+    fn drop(&mut self) {
+        register(self, false);
+    }
 }
 
 unsafe fn text(p: *const c_char) -> String {
@@ -51,6 +74,11 @@ unsafe extern "C" fn test_logger(
     format: *const c_char,
     arg: *const c_char,
 ) {
+    let known = ENVIRONMENTS.lock().unwrap().as_ref().is_some_and(|s| s.contains(&(env as usize)));
+    if !known {
+        *FOREIGN_ENVIRONMENTS.lock().unwrap() += 1;
+        return;
+    }
     let captured = &*(env as *const Captured);
     let format = text(format);
     let message = Message {
@@ -58,7 +86,6 @@ unsafe extern "C" fn test_logger(
         category: text(category),
         instance: text(instance),
         text: if format == "%s" { text(arg) } else { format!("<unexpected format {format:?}>") },
-        env_ok: true,
     };
     captured.messages.lock().unwrap().push(message);
 }
@@ -112,6 +139,7 @@ fn ptr(s: &Option<CString>) -> *const c_char {
 /// `fmi2Instantiate` with `args`; the component (possibly NULL) and the log.
 pub fn instantiate(args: &Args) -> (fmi2Component, Box<Captured>) {
     let log = Box::<Captured>::default();
+    register(&log, true);
     let callbacks = fmi2CallbackFunctions {
         logger: if args.with_logger { logger() } else { None },
         allocateMemory: None,
