@@ -63,7 +63,10 @@ pub fn fresh_model<M: CoSimModel>() -> Result<M, String> {
 /// The local directory of a `file:` resource URI (`file:///p`, `file:/p`,
 /// `file://localhost/p`), percent-decoded; `None` for any other URI.
 pub fn resource_dir(uri: &str) -> Option<String> {
-    let path = ["file://localhost/", "file:///", "file:/"].iter().find_map(|p| uri.strip_prefix(p))?;
+    let path = ["file://localhost/", "file:///"].iter().find_map(|p| uri.strip_prefix(p)).or_else(|| {
+        // `file:/p` has no authority; `file://host/p` names another host.
+        uri.strip_prefix("file:/").filter(|rest| !rest.starts_with('/'))
+    })?;
     let bytes = format!("/{path}").into_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -558,5 +561,20 @@ impl<M: CoSimModel> Instance<M> {
         self.stop_time = s.stop_time;
         self.last_successful_time = s.last_successful_time;
         self.init_dirty = true;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_dir;
+
+    #[test]
+    fn file_uris_become_local_directories() {
+        assert_eq!(resource_dir("file:///tmp/agv%20plant/resources").as_deref(), Some("/tmp/agv plant/resources"));
+        assert_eq!(resource_dir("file:/tmp/r").as_deref(), Some("/tmp/r"));
+        assert_eq!(resource_dir("file://localhost/tmp/r").as_deref(), Some("/tmp/r"));
+        assert_eq!(resource_dir("file:///a%2").as_deref(), Some("/a%2"));
+        assert_eq!(resource_dir("http://example/r"), None);
+        assert_eq!(resource_dir("file://otherhost/r"), None);
     }
 }
