@@ -1,0 +1,210 @@
+//! `agv fmu`: inspect an FMU (`info`) and run it in open loop (`simulate`).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+
+use crate::fmu::description::{Causality, ModelDescription};
+use crate::fmu::input::InputTable;
+use crate::fmu::simulate::{parse_param, simulate, SimulateOptions};
+use crate::fmu::Fmu;
+
+/// `agv fmu ...`
+#[derive(Debug, Args)]
+pub struct FmuArgs {
+    /// The FMU action.
+    #[command(subcommand)]
+    pub command: FmuCommand,
+}
+
+/// The FMU actions.
+#[derive(Debug, Subcommand)]
+pub enum FmuCommand {
+    /// Show model name, GUID, identifiers, capabilities and variables.
+    Info(InfoArgs),
+    /// Run the FMU with fixed communication steps and write every output to CSV.
+    Simulate(SimulateArgs),
+}
+
+/// `agv fmu info`
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// The .fmu file.
+    pub fmu: PathBuf,
+    /// Print the whole model description as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `agv fmu simulate`
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The .fmu file.
+    pub fmu: PathBuf,
+    /// Stop time in s (default: the DefaultExperiment's).
+    #[arg(long, value_name = "T")]
+    pub stop_time: Option<f64>,
+    /// Communication step in s (default: the DefaultExperiment's stepSize).
+    #[arg(long, value_name = "H")]
+    pub step: Option<f64>,
+    /// Start time in s (default: the DefaultExperiment's, else 0).
+    #[arg(long, value_name = "T0")]
+    pub start_time: Option<f64>,
+    /// Input CSV: a `time` column and one column per input (`name` or `name [unit]`).
+    #[arg(long, value_name = "CSV")]
+    pub input: Option<PathBuf>,
+    /// Parameter set before initialisation, as name=value (repeatable).
+    #[arg(long = "param", short = 'p', value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Output CSV: `time [s]` then every output as `name [unit]`.
+    #[arg(long, short = 'o', value_name = "CSV")]
+    pub output: PathBuf,
+}
+
+/// Run an `agv fmu` command.
+pub fn run(args: FmuArgs) -> Result<()> {
+    match args.command {
+        FmuCommand::Info(a) => info(a),
+        FmuCommand::Simulate(a) => simulate_cmd(a),
+    }
+}
+
+fn info(a: InfoArgs) -> Result<()> {
+    let md = Fmu::read_model_description(&a.fmu).with_context(|| format!("cannot read {}", a.fmu.display()))?;
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        serde_json::to_writer_pretty(&mut out, &md)?;
+        writeln!(out)?;
+    } else {
+        out.write_all(render_info(&md).as_bytes())?;
+    }
+    Ok(())
+}
+
+fn yes(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+/// The human-readable `agv fmu info` text.
+pub fn render_info(md: &ModelDescription) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let cs = &md.co_simulation;
+    let opt = |o: &Option<String>| o.clone().unwrap_or_else(|| "-".into());
+    let _ = writeln!(s, "Model name        {}", md.model_name);
+    let _ = writeln!(s, "Description       {}", opt(&md.description));
+    let _ = writeln!(s, "FMI version       {}", md.fmi_version);
+    let _ = writeln!(s, "GUID              {}", md.guid);
+    let _ = writeln!(s, "Version           {}", opt(&md.version));
+    let _ = writeln!(s, "Generation tool   {}", opt(&md.generation_tool));
+    let _ = writeln!(s, "Co-Simulation     modelIdentifier {}", cs.model_identifier);
+    if let Some(me) = &md.model_exchange_identifier {
+        let _ = writeln!(s, "Model Exchange    modelIdentifier {me}");
+    }
+    let _ = writeln!(s, "Capabilities");
+    for (name, v) in [
+        ("canHandleVariableCommunicationStepSize", yes(cs.can_handle_variable_communication_step_size)),
+        ("canGetAndSetFMUstate", yes(cs.can_get_and_set_fmu_state)),
+        ("canSerializeFMUstate", yes(cs.can_serialize_fmu_state)),
+        ("providesDirectionalDerivative", yes(cs.provides_directional_derivative)),
+        ("canInterpolateInputs", yes(cs.can_interpolate_inputs)),
+        ("canRunAsynchronuously", yes(cs.can_run_asynchronuously)),
+        ("canBeInstantiatedOnlyOncePerProcess", yes(cs.can_be_instantiated_only_once_per_process)),
+        ("canNotUseMemoryManagementFunctions", yes(cs.can_not_use_memory_management_functions)),
+        ("needsExecutionTool", yes(cs.needs_execution_tool)),
+    ] {
+        let _ = writeln!(s, "  {name:<40} {v}");
+    }
+    let _ = writeln!(s, "  {:<40} {}", "maxOutputDerivativeOrder", cs.max_output_derivative_order);
+    if let Some(de) = &md.default_experiment {
+        let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_else(|| "-".into());
+        let _ = writeln!(
+            s,
+            "Default experiment  start {} s, stop {} s, step {} s, tolerance {}",
+            f(de.start_time),
+            f(de.stop_time),
+            f(de.step_size),
+            f(de.tolerance)
+        );
+    }
+    let count = |c| md.variables_with(c).count();
+    let _ = writeln!(
+        s,
+        "Variables         {} ({} inputs, {} outputs, {} parameters)",
+        md.variables.len(),
+        count(Causality::Input),
+        count(Causality::Output),
+        count(Causality::Parameter)
+    );
+    let header = ["vr", "name", "causality", "variability", "type", "unit", "start", "description"];
+    let rows: Vec<[String; 8]> = md
+        .variables
+        .iter()
+        .map(|v| {
+            let unit = match (&v.unit, &v.display_unit) {
+                (Some(u), Some(d)) if d != u => format!("{u} ({d})"),
+                (Some(u), _) => u.clone(),
+                _ => String::new(),
+            };
+            [
+                v.value_reference.to_string(),
+                v.name.clone(),
+                v.causality.to_string(),
+                v.variability.to_string(),
+                v.var_type.to_string(),
+                unit,
+                v.start.as_ref().map(|x| x.to_string()).unwrap_or_default(),
+                v.description.clone().unwrap_or_default(),
+            ]
+        })
+        .collect();
+    let mut widths = header.map(str::len);
+    for r in &rows {
+        for (w, c) in widths.iter_mut().zip(r.iter()) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let mut l = String::new();
+        for (i, c) in cells.iter().enumerate() {
+            if i + 1 == cells.len() {
+                l.push_str(c);
+            } else {
+                let _ = write!(l, "{c:<w$}  ", w = widths[i]);
+            }
+        }
+        l.trim_end().to_owned()
+    };
+    let _ = writeln!(s, "{}", line(&header.map(String::from)));
+    for r in &rows {
+        let _ = writeln!(s, "{}", line(r));
+    }
+    s
+}
+
+fn simulate_cmd(a: SimulateArgs) -> Result<()> {
+    let fmu = Fmu::open(&a.fmu).with_context(|| format!("cannot open {}", a.fmu.display()))?;
+    let md = fmu.description().clone();
+    let de = md.default_experiment.clone().unwrap_or_default();
+    let start_time = a.start_time.or(de.start_time).unwrap_or(0.0);
+    let Some(stop_time) = a.stop_time.or(de.stop_time) else {
+        bail!("no --stop-time given and the FMU has no DefaultExperiment stopTime");
+    };
+    let Some(step) = a.step.or(de.step_size) else {
+        bail!("no --step given and the FMU has no DefaultExperiment stepSize");
+    };
+    let params = a.params.iter().map(|p| parse_param(&md, p)).collect::<Result<Vec<_>>>()?;
+    let input = a.input.as_deref().map(|p| InputTable::from_path(p, &md)).transpose()?;
+    let opts = SimulateOptions { start_time, stop_time, step, params, input };
+    let result = simulate(&fmu, &opts).with_context(|| format!("simulation of {} failed", a.fmu.display()))?;
+    let file = std::fs::File::create(&a.output).with_context(|| format!("cannot create {}", a.output.display()))?;
+    result.write_csv(std::io::BufWriter::new(file)).with_context(|| format!("cannot write {}", a.output.display()))?;
+    log::info!("wrote {} rows of {} outputs to {}", result.rows.len(), result.names.len(), a.output.display());
+    Ok(())
+}

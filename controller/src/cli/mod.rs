@@ -1,0 +1,59 @@
+//! The `agv` command line: global options, logging set-up and one subcommand per file.
+//!
+//! To add a subcommand: a file `cli/<name>.rs` with its `clap::Args` struct and a
+//! `run` function, a variant in [`Command`], and one arm in [`run`].
+
+pub mod fmu;
+
+use clap::{ArgAction, Parser, Subcommand};
+
+/// NLMPC obstacle avoidance at the dynamic limits for a HMMWV-class truck.
+#[derive(Debug, Parser)]
+#[command(name = "agv", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// More log output (-v info, -vv debug, -vvv trace); RUST_LOG overrides per module.
+    #[arg(short, long, action = ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Only errors.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Inspect and run FMI 2.0 Co-Simulation FMUs.
+    Fmu(fmu::FmuArgs),
+}
+
+/// Set up env_logger from the verbosity flags; RUST_LOG directives apply on top.
+/// Calling it twice is harmless.
+pub fn init_logging(verbose: u8, quiet: bool) {
+    let level = if quiet {
+        log::LevelFilter::Error
+    } else {
+        match verbose {
+            0 => log::LevelFilter::Warn,
+            1 => log::LevelFilter::Info,
+            2 => log::LevelFilter::Debug,
+            _ => log::LevelFilter::Trace,
+        }
+    };
+    let mut b = env_logger::Builder::new();
+    b.filter_level(level);
+    if let Ok(spec) = std::env::var("RUST_LOG") {
+        b.parse_filters(&spec);
+    }
+    let _ = b.format_timestamp(None).try_init();
+}
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    init_logging(cli.verbose, cli.quiet);
+    match cli.command {
+        Command::Fmu(args) => fmu::run(args),
+    }
+}

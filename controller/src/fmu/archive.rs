@@ -1,0 +1,282 @@
+//! Safe extraction of an `.fmu` (a zip archive) into a fresh, unique directory.
+//!
+//! Every entry name is validated before anything is written: absolute paths, `..`
+//! components, backslashes, `:` (drive letters, alternate streams), NUL bytes and symlink
+//! entries are refused, and the total uncompressed size is capped (zip bombs). Only then
+//! are the entries extracted, each with a size check against what it actually inflates
+//! to. The directory lives as long as the [`ExtractedFmu`] handle and is removed on drop.
+
+use std::fs;
+use std::io::{self, Read, Write};
+use std::path::{Component, Path, PathBuf};
+
+use thiserror::Error;
+
+/// Default cap on the total uncompressed size of an archive: 1 GiB.
+pub const DEFAULT_MAX_UNCOMPRESSED: u64 = 1 << 30;
+
+/// Maximum number of entries accepted in one archive.
+pub const MAX_ENTRIES: usize = 100_000;
+
+/// Unix file-type bits (`S_IFMT`) and the symlink type (`S_IFLNK`), found in the high
+/// 16 bits of a zip entry's external attributes.
+const S_IFMT: u32 = 0o170_000;
+const S_IFLNK: u32 = 0o120_000;
+
+/// Why an archive was refused or could not be extracted.
+#[derive(Debug, Error)]
+pub enum ArchiveError {
+    /// The archive file could not be opened or read.
+    #[error("cannot read FMU archive {path}: {source}")]
+    Open {
+        /// The archive path.
+        path: PathBuf,
+        /// The I/O error.
+        source: io::Error,
+    },
+    /// The file is not a readable zip archive.
+    #[error("{path} is not a valid zip archive: {source}")]
+    NotZip {
+        /// The archive path.
+        path: PathBuf,
+        /// The zip error.
+        source: zip::result::ZipError,
+    },
+    /// An entry's name would escape or confuse the extraction directory.
+    #[error("refusing archive entry {entry:?}: {reason}")]
+    UnsafeEntry {
+        /// The entry name as stored in the archive.
+        entry: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// An entry is a symbolic link.
+    #[error("refusing archive entry {entry:?}: symbolic links are not allowed in an FMU")]
+    Symlink {
+        /// The entry name as stored in the archive.
+        entry: String,
+    },
+    /// Two entries map to the same path.
+    #[error("refusing archive: duplicate entry {entry:?}")]
+    Duplicate {
+        /// The entry name.
+        entry: String,
+    },
+    /// The archive is encrypted, which FMI does not allow.
+    #[error("refusing archive entry {entry:?}: encrypted entries are not supported")]
+    Encrypted {
+        /// The entry name.
+        entry: String,
+    },
+    /// Too many entries.
+    #[error("refusing archive: {count} entries exceed the limit of {limit}")]
+    TooManyEntries {
+        /// Entries in the archive.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The uncompressed size exceeds the cap (declared or actual).
+    #[error("refusing archive: uncompressed size exceeds the limit of {limit} bytes (at entry {entry:?}); possible zip bomb")]
+    TooLarge {
+        /// The entry at which the limit was crossed.
+        entry: String,
+        /// The limit in bytes.
+        limit: u64,
+    },
+    /// An entry inflated to a different size than its header declares.
+    #[error("archive entry {entry:?} inflates to more than its declared {declared} bytes")]
+    SizeMismatch {
+        /// The entry name.
+        entry: String,
+        /// The declared uncompressed size.
+        declared: u64,
+    },
+    /// Reading an entry from the archive failed.
+    #[error("cannot read archive entry {entry:?}: {source}")]
+    Entry {
+        /// The entry name.
+        entry: String,
+        /// The zip error.
+        source: zip::result::ZipError,
+    },
+    /// Writing the extracted files failed.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The destination path.
+        path: PathBuf,
+        /// The I/O error.
+        source: io::Error,
+    },
+}
+
+/// Limits applied while extracting.
+#[derive(Debug, Clone, Copy)]
+pub struct ExtractLimits {
+    /// Cap on the sum of the uncompressed sizes of all entries, in bytes.
+    pub max_uncompressed: u64,
+}
+
+impl Default for ExtractLimits {
+    fn default() -> Self {
+        Self { max_uncompressed: DEFAULT_MAX_UNCOMPRESSED }
+    }
+}
+
+/// An FMU extracted into its own directory; the directory is removed when this is dropped.
+#[derive(Debug)]
+pub struct ExtractedFmu {
+    dir: tempfile::TempDir,
+}
+
+impl ExtractedFmu {
+    /// The root of the extracted archive (holds `modelDescription.xml`).
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+/// Extract `archive` into a fresh directory under the system temporary directory.
+pub fn extract(archive: &Path) -> Result<ExtractedFmu, ArchiveError> {
+    extract_with(archive, None, ExtractLimits::default())
+}
+
+/// Extract `archive` into a fresh, uniquely named directory created under `parent` (or
+/// the system temporary directory when `None`), with the given limits.
+///
+/// All entry names are validated before anything is written; on any error the new
+/// directory is removed again.
+pub fn extract_with(archive: &Path, parent: Option<&Path>, limits: ExtractLimits) -> Result<ExtractedFmu, ArchiveError> {
+    let file = fs::File::open(archive).map_err(|source| ArchiveError::Open { path: archive.to_owned(), source })?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))
+        .map_err(|source| ArchiveError::NotZip { path: archive.to_owned(), source })?;
+
+    let plan = plan_entries(&mut zip, limits)?;
+
+    let builder_dir = {
+        let mut b = tempfile::Builder::new();
+        b.prefix("fmu-");
+        match parent {
+            Some(p) => b.tempdir_in(p),
+            None => b.tempdir(),
+        }
+    }
+    .map_err(|source| ArchiveError::Write { path: parent.map(Path::to_owned).unwrap_or_else(std::env::temp_dir), source })?;
+
+    let root = builder_dir.path().to_owned();
+    for entry in &plan {
+        write_entry(&mut zip, entry, &root)?;
+    }
+    Ok(ExtractedFmu { dir: builder_dir })
+}
+
+/// One validated entry, ready to extract.
+struct PlannedEntry {
+    index: usize,
+    name: String,
+    relative: PathBuf,
+    is_dir: bool,
+    declared_size: u64,
+}
+
+/// Validate every entry of the archive and return the extraction plan.
+fn plan_entries<R: Read + io::Seek>(zip: &mut zip::ZipArchive<R>, limits: ExtractLimits) -> Result<Vec<PlannedEntry>, ArchiveError> {
+    if zip.len() > MAX_ENTRIES {
+        return Err(ArchiveError::TooManyEntries { count: zip.len(), limit: MAX_ENTRIES });
+    }
+    let mut plan = Vec::with_capacity(zip.len());
+    let mut seen = std::collections::HashSet::new();
+    let mut total: u64 = 0;
+    for index in 0..zip.len() {
+        let entry = zip.by_index_raw(index).map_err(|source| ArchiveError::Entry { entry: format!("#{index}"), source })?;
+        let name = String::from_utf8_lossy(entry.name_raw()).into_owned();
+        let relative = validate_name(&name)?;
+        let mode = entry.external_attributes() >> 16;
+        if entry.is_symlink() || mode & S_IFMT == S_IFLNK {
+            return Err(ArchiveError::Symlink { entry: name });
+        }
+        if entry.encrypted() {
+            return Err(ArchiveError::Encrypted { entry: name });
+        }
+        let is_dir = name.ends_with('/');
+        let declared_size = entry.size();
+        total = total.saturating_add(declared_size);
+        if total > limits.max_uncompressed {
+            return Err(ArchiveError::TooLarge { entry: name, limit: limits.max_uncompressed });
+        }
+        if !seen.insert(relative.clone()) && !is_dir {
+            return Err(ArchiveError::Duplicate { entry: name });
+        }
+        plan.push(PlannedEntry { index, name, relative, is_dir, declared_size });
+    }
+    Ok(plan)
+}
+
+/// Check one entry name and turn it into a relative path of normal components.
+pub fn validate_name(name: &str) -> Result<PathBuf, ArchiveError> {
+    let refuse = |reason| Err(ArchiveError::UnsafeEntry { entry: name.to_owned(), reason });
+    if name.is_empty() {
+        return refuse("empty name");
+    }
+    if name.contains('\0') {
+        return refuse("NUL byte in name");
+    }
+    if name.contains('\\') {
+        return refuse("backslash in name (Windows path separator)");
+    }
+    if name.contains(':') {
+        return refuse("':' in name (drive letter or stream)");
+    }
+    if name.starts_with('/') {
+        return refuse("absolute path");
+    }
+    let mut out = PathBuf::new();
+    for part in name.split('/') {
+        match part {
+            "" | "." => {}
+            ".." => return refuse("'..' path component"),
+            p => out.push(p),
+        }
+    }
+    // Belt and braces: the result must consist of normal components only.
+    if out.components().any(|c| !matches!(c, Component::Normal(_))) {
+        return refuse("path does not stay inside the extraction directory");
+    }
+    if out.as_os_str().is_empty() {
+        return refuse("name has no path components");
+    }
+    Ok(out)
+}
+
+/// Extract one planned entry below `root`, enforcing its declared size.
+fn write_entry<R: Read + io::Seek>(zip: &mut zip::ZipArchive<R>, entry: &PlannedEntry, root: &Path) -> Result<(), ArchiveError> {
+    let dest = root.join(&entry.relative);
+    let wr = |path: &Path| {
+        let path = path.to_owned();
+        move |source| ArchiveError::Write { path, source }
+    };
+    if entry.is_dir {
+        return fs::create_dir_all(&dest).map_err(wr(&dest));
+    }
+    if let Some(parent) = dest.parent() {
+        fs::create_dir_all(parent).map_err(wr(parent))?;
+    }
+    let mut file = zip.by_index(entry.index).map_err(|source| ArchiveError::Entry { entry: entry.name.clone(), source })?;
+    // create_new: never follow or overwrite anything that already exists.
+    let mut out = fs::OpenOptions::new().write(true).create_new(true).open(&dest).map_err(wr(&dest))?;
+    let mut limited = (&mut file).take(entry.declared_size.saturating_add(1));
+    let mut buf = [0u8; 64 * 1024];
+    let mut written: u64 = 0;
+    loop {
+        let n = limited.read(&mut buf).map_err(|e| ArchiveError::Entry { entry: entry.name.clone(), source: e.into() })?;
+        if n == 0 {
+            break;
+        }
+        written += n as u64;
+        if written > entry.declared_size {
+            return Err(ArchiveError::SizeMismatch { entry: entry.name.clone(), declared: entry.declared_size });
+        }
+        out.write_all(&buf[..n]).map_err(wr(&dest))?;
+    }
+    Ok(())
+}

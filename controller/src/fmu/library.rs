@@ -1,0 +1,290 @@
+//! Loading an FMU's shared library (`binaries/linux64/<modelIdentifier>.so`) with
+//! libloading and resolving every FMI 2.0 common and Co-Simulation function up front.
+//!
+//! The functions every Co-Simulation run needs are required; a missing one is an error
+//! naming it. The functions that back an optional capability (FMU state, serialisation,
+//! directional derivatives, input/output derivatives, asynchronous status queries) are
+//! resolved too but stored as `Option`, because third-party FMUs sometimes omit them
+//! (fmpy, likewise, only fails when such a function is called). They become required
+//! when the model description declares the capability they implement.
+
+use std::ffi::CStr;
+use std::path::{Path, PathBuf};
+
+use fmi_sys::*;
+use thiserror::Error;
+
+use super::description::CoSimulation;
+
+/// Why the library could not be loaded.
+#[derive(Debug, Error)]
+pub enum LibraryError {
+    /// The platform has no binary directory we know of.
+    #[error("FMU binaries for this platform are not supported (only linux64 is)")]
+    UnsupportedPlatform,
+    /// The shared library file does not exist.
+    #[error("the FMU has no binary for this platform: {path} does not exist")]
+    Missing {
+        /// The expected path.
+        path: PathBuf,
+    },
+    /// `dlopen` failed.
+    #[error("cannot load {path}: {source}")]
+    Load {
+        /// The library path.
+        path: PathBuf,
+        /// The loader error.
+        source: libloading::Error,
+    },
+    /// A required function is not exported.
+    #[error("{path} does not export the required function {name}{}", reason.map(|r| format!(" ({r})")).unwrap_or_default())]
+    MissingSymbol {
+        /// The library path.
+        path: PathBuf,
+        /// The function name.
+        name: &'static str,
+        /// Why it is required, for capability-backed functions.
+        reason: Option<&'static str>,
+    },
+    /// The library reports a version or platform other than FMI 2.0 "default".
+    #[error("{path}: {what} is {found:?}, expected {expected:?}")]
+    Incompatible {
+        /// The library path.
+        path: PathBuf,
+        /// `fmi2GetVersion` or `fmi2GetTypesPlatform`.
+        what: &'static str,
+        /// What it returned.
+        found: String,
+        /// What we need.
+        expected: &'static str,
+    },
+}
+
+/// Every FMI 2.0 common and Co-Simulation function of one loaded library.
+///
+/// The pointers stay valid as long as the [`Library`] that owns this table is alive.
+#[derive(Debug, Clone, Copy)]
+#[allow(missing_docs)]
+pub struct Fmi2Functions {
+    pub get_types_platform: fmi2GetTypesPlatformTYPE,
+    pub get_version: fmi2GetVersionTYPE,
+    pub set_debug_logging: fmi2SetDebugLoggingTYPE,
+    pub instantiate: fmi2InstantiateTYPE,
+    pub free_instance: fmi2FreeInstanceTYPE,
+    pub setup_experiment: fmi2SetupExperimentTYPE,
+    pub enter_initialization_mode: fmi2EnterInitializationModeTYPE,
+    pub exit_initialization_mode: fmi2ExitInitializationModeTYPE,
+    pub terminate: fmi2TerminateTYPE,
+    pub reset: fmi2ResetTYPE,
+    pub get_real: fmi2GetRealTYPE,
+    pub get_integer: fmi2GetIntegerTYPE,
+    pub get_boolean: fmi2GetBooleanTYPE,
+    pub get_string: fmi2GetStringTYPE,
+    pub set_real: fmi2SetRealTYPE,
+    pub set_integer: fmi2SetIntegerTYPE,
+    pub set_boolean: fmi2SetBooleanTYPE,
+    pub set_string: fmi2SetStringTYPE,
+    pub do_step: fmi2DoStepTYPE,
+    pub get_fmu_state: Option<fmi2GetFMUstateTYPE>,
+    pub set_fmu_state: Option<fmi2SetFMUstateTYPE>,
+    pub free_fmu_state: Option<fmi2FreeFMUstateTYPE>,
+    pub serialized_fmu_state_size: Option<fmi2SerializedFMUstateSizeTYPE>,
+    pub serialize_fmu_state: Option<fmi2SerializeFMUstateTYPE>,
+    pub deserialize_fmu_state: Option<fmi2DeSerializeFMUstateTYPE>,
+    pub get_directional_derivative: Option<fmi2GetDirectionalDerivativeTYPE>,
+    pub set_real_input_derivatives: Option<fmi2SetRealInputDerivativesTYPE>,
+    pub get_real_output_derivatives: Option<fmi2GetRealOutputDerivativesTYPE>,
+    pub cancel_step: Option<fmi2CancelStepTYPE>,
+    pub get_status: Option<fmi2GetStatusTYPE>,
+    pub get_real_status: Option<fmi2GetRealStatusTYPE>,
+    pub get_integer_status: Option<fmi2GetIntegerStatusTYPE>,
+    pub get_boolean_status: Option<fmi2GetBooleanStatusTYPE>,
+    pub get_string_status: Option<fmi2GetStringStatusTYPE>,
+}
+
+/// A loaded FMU shared library with its resolved function table.
+#[derive(Debug)]
+pub struct Library {
+    functions: Fmi2Functions,
+    path: PathBuf,
+    missing_optional: Vec<&'static str>,
+    version: String,
+    // Declared last: the library is unloaded only after everything above is dropped.
+    _lib: libloading::Library,
+}
+
+/// The platform folder under `binaries/` for this build of the importer.
+pub fn platform_folder() -> Result<&'static str, LibraryError> {
+    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        Ok("linux64")
+    } else {
+        Err(LibraryError::UnsupportedPlatform)
+    }
+}
+
+/// The shared library path of an extracted FMU: `<root>/binaries/linux64/<id>.so`.
+pub fn library_path(root: &Path, model_identifier: &str) -> Result<PathBuf, LibraryError> {
+    Ok(root.join("binaries").join(platform_folder()?).join(format!("{model_identifier}.so")))
+}
+
+impl Library {
+    /// Load the library at `path` and resolve every function; `cs` decides which of the
+    /// capability-backed functions are required.
+    ///
+    /// # Safety
+    /// Loading a shared library runs its initialisers: the caller trusts the FMU's code.
+    pub unsafe fn load(path: &Path, cs: &CoSimulation) -> Result<Self, LibraryError> {
+        if !path.is_file() {
+            return Err(LibraryError::Missing { path: path.to_owned() });
+        }
+        // SAFETY: the caller accepts running the library's initialisers.
+        let lib = unsafe { libloading::Library::new(path) }.map_err(|source| LibraryError::Load { path: path.to_owned(), source })?;
+        let mut missing_optional = Vec::new();
+
+        macro_rules! req {
+            ($name:literal, $ty:ty) => {{
+                // SAFETY: the symbol is declared by FMI 2.0 with exactly this signature.
+                match unsafe { lib.get::<$ty>($name) } {
+                    Ok(s) => *s,
+                    Err(_) => return Err(LibraryError::MissingSymbol { path: path.to_owned(), name: $name, reason: None }),
+                }
+            }};
+        }
+        macro_rules! opt {
+            ($name:literal, $ty:ty, $needed:expr, $why:literal) => {{
+                // SAFETY: as above.
+                match unsafe { lib.get::<$ty>($name) } {
+                    Ok(s) => Some(*s),
+                    Err(_) if $needed => {
+                        return Err(LibraryError::MissingSymbol { path: path.to_owned(), name: $name, reason: Some($why) })
+                    }
+                    Err(_) => {
+                        missing_optional.push($name);
+                        None
+                    }
+                }
+            }};
+        }
+
+        let state = cs.can_get_and_set_fmu_state;
+        let ser = cs.can_serialize_fmu_state;
+        let functions = Fmi2Functions {
+            get_types_platform: req!("fmi2GetTypesPlatform", fmi2GetTypesPlatformTYPE),
+            get_version: req!("fmi2GetVersion", fmi2GetVersionTYPE),
+            set_debug_logging: req!("fmi2SetDebugLogging", fmi2SetDebugLoggingTYPE),
+            instantiate: req!("fmi2Instantiate", fmi2InstantiateTYPE),
+            free_instance: req!("fmi2FreeInstance", fmi2FreeInstanceTYPE),
+            setup_experiment: req!("fmi2SetupExperiment", fmi2SetupExperimentTYPE),
+            enter_initialization_mode: req!("fmi2EnterInitializationMode", fmi2EnterInitializationModeTYPE),
+            exit_initialization_mode: req!("fmi2ExitInitializationMode", fmi2ExitInitializationModeTYPE),
+            terminate: req!("fmi2Terminate", fmi2TerminateTYPE),
+            reset: req!("fmi2Reset", fmi2ResetTYPE),
+            get_real: req!("fmi2GetReal", fmi2GetRealTYPE),
+            get_integer: req!("fmi2GetInteger", fmi2GetIntegerTYPE),
+            get_boolean: req!("fmi2GetBoolean", fmi2GetBooleanTYPE),
+            get_string: req!("fmi2GetString", fmi2GetStringTYPE),
+            set_real: req!("fmi2SetReal", fmi2SetRealTYPE),
+            set_integer: req!("fmi2SetInteger", fmi2SetIntegerTYPE),
+            set_boolean: req!("fmi2SetBoolean", fmi2SetBooleanTYPE),
+            set_string: req!("fmi2SetString", fmi2SetStringTYPE),
+            do_step: req!("fmi2DoStep", fmi2DoStepTYPE),
+            get_fmu_state: opt!("fmi2GetFMUstate", fmi2GetFMUstateTYPE, state || ser, "canGetAndSetFMUstate is declared"),
+            set_fmu_state: opt!("fmi2SetFMUstate", fmi2SetFMUstateTYPE, state || ser, "canGetAndSetFMUstate is declared"),
+            free_fmu_state: opt!("fmi2FreeFMUstate", fmi2FreeFMUstateTYPE, state || ser, "canGetAndSetFMUstate is declared"),
+            serialized_fmu_state_size: opt!(
+                "fmi2SerializedFMUstateSize",
+                fmi2SerializedFMUstateSizeTYPE,
+                ser,
+                "canSerializeFMUstate is declared"
+            ),
+            serialize_fmu_state: opt!("fmi2SerializeFMUstate", fmi2SerializeFMUstateTYPE, ser, "canSerializeFMUstate is declared"),
+            deserialize_fmu_state: opt!(
+                "fmi2DeSerializeFMUstate",
+                fmi2DeSerializeFMUstateTYPE,
+                ser,
+                "canSerializeFMUstate is declared"
+            ),
+            get_directional_derivative: opt!(
+                "fmi2GetDirectionalDerivative",
+                fmi2GetDirectionalDerivativeTYPE,
+                cs.provides_directional_derivative,
+                "providesDirectionalDerivative is declared"
+            ),
+            set_real_input_derivatives: opt!(
+                "fmi2SetRealInputDerivatives",
+                fmi2SetRealInputDerivativesTYPE,
+                cs.can_interpolate_inputs,
+                "canInterpolateInputs is declared"
+            ),
+            get_real_output_derivatives: opt!(
+                "fmi2GetRealOutputDerivatives",
+                fmi2GetRealOutputDerivativesTYPE,
+                cs.max_output_derivative_order > 0,
+                "maxOutputDerivativeOrder > 0 is declared"
+            ),
+            cancel_step: opt!("fmi2CancelStep", fmi2CancelStepTYPE, false, ""),
+            get_status: opt!("fmi2GetStatus", fmi2GetStatusTYPE, false, ""),
+            get_real_status: opt!("fmi2GetRealStatus", fmi2GetRealStatusTYPE, false, ""),
+            get_integer_status: opt!("fmi2GetIntegerStatus", fmi2GetIntegerStatusTYPE, false, ""),
+            get_boolean_status: opt!("fmi2GetBooleanStatus", fmi2GetBooleanStatusTYPE, false, ""),
+            get_string_status: opt!("fmi2GetStringStatus", fmi2GetStringStatusTYPE, false, ""),
+        };
+
+        // SAFETY: both functions take no arguments and return static C strings.
+        let version = unsafe { c_str_or_empty((functions.get_version)()) };
+        let platform = unsafe { c_str_or_empty((functions.get_types_platform)()) };
+        if version != fmi2Version {
+            return Err(LibraryError::Incompatible {
+                path: path.to_owned(),
+                what: "fmi2GetVersion()",
+                found: version,
+                expected: fmi2Version,
+            });
+        }
+        if platform != fmi2TypesPlatform {
+            return Err(LibraryError::Incompatible {
+                path: path.to_owned(),
+                what: "fmi2GetTypesPlatform()",
+                found: platform,
+                expected: fmi2TypesPlatform,
+            });
+        }
+        if !missing_optional.is_empty() {
+            log::debug!("{}: optional FMI functions not exported: {}", path.display(), missing_optional.join(", "));
+        }
+        Ok(Self { functions, path: path.to_owned(), missing_optional, version, _lib: lib })
+    }
+
+    /// The resolved function table.
+    pub fn functions(&self) -> &Fmi2Functions {
+        &self.functions
+    }
+
+    /// The library path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The optional functions the library does not export (empty for a complete FMU).
+    pub fn missing_optional(&self) -> &[&'static str] {
+        &self.missing_optional
+    }
+
+    /// What `fmi2GetVersion` returned.
+    pub fn version(&self) -> &str {
+        &self.version
+    }
+}
+
+/// Copy a C string, mapping NULL to "".
+///
+/// # Safety
+/// `p` is NULL or a valid NUL-terminated string.
+pub(crate) unsafe fn c_str_or_empty(p: *const std::os::raw::c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: non-null and NUL-terminated per the caller.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
