@@ -280,3 +280,146 @@ fn write_entry<R: Read + io::Seek>(zip: &mut zip::ZipArchive<R>, entry: &Planned
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use zip::write::SimpleFileOptions;
+
+    /// Write a zip with the given (name, content) files and optional symlinks.
+    fn make_zip(path: &Path, files: &[(&str, &[u8])], symlinks: &[(&str, &str)]) {
+        let f = fs::File::create(path).unwrap();
+        let mut w = zip::ZipWriter::new(f);
+        let opts = SimpleFileOptions::default();
+        for (name, data) in files {
+            w.start_file(*name, opts).unwrap();
+            w.write_all(data).unwrap();
+        }
+        for (name, target) in symlinks {
+            w.add_symlink(*name, *target, opts).unwrap();
+        }
+        w.finish().unwrap();
+    }
+
+    /// A scratch area: `root/parent` is where extraction directories are created.
+    struct Scratch {
+        _dir: tempfile::TempDir,
+        root: PathBuf,
+        parent: PathBuf,
+        archive: PathBuf,
+    }
+
+    fn scratch() -> Scratch {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().to_owned();
+        let parent = root.join("a/b/parent");
+        fs::create_dir_all(&parent).unwrap();
+        Scratch { archive: root.join("test.fmu"), root, parent, _dir: dir }
+    }
+
+    /// Every file below `dir`, as paths relative to it.
+    fn tree(dir: &Path) -> Vec<PathBuf> {
+        let mut out = Vec::new();
+        let mut stack = vec![dir.to_owned()];
+        while let Some(d) = stack.pop() {
+            for e in fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                out.push(p.strip_prefix(dir).unwrap().to_owned());
+                if p.is_dir() && !p.is_symlink() {
+                    stack.push(p);
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
+    /// Extract a crafted archive that must be refused; check that nothing was written
+    /// anywhere in the scratch tree (beyond the archive itself and the empty parent).
+    fn assert_refused(files: &[(&str, &[u8])], symlinks: &[(&str, &str)], expect: &str) {
+        let s = scratch();
+        make_zip(&s.archive, files, symlinks);
+        let before = tree(&s.root);
+        let err = extract_with(&s.archive, Some(&s.parent), ExtractLimits::default()).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains(expect), "error {msg:?} does not mention {expect:?}");
+        assert_eq!(tree(&s.root), before, "files were written although the archive was refused");
+        assert!(fs::read_dir(&s.parent).unwrap().next().is_none(), "the extraction directory was left behind");
+    }
+
+    const GOOD: (&str, &[u8]) = ("modelDescription.xml", b"<fmiModelDescription/>");
+
+    #[test]
+    fn extracts_a_valid_archive_into_a_fresh_directory_removed_on_drop() {
+        let s = scratch();
+        make_zip(&s.archive, &[GOOD, ("binaries/linux64/m.so", b"\x7fELF"), ("documentation/index.html", b"<p/>")], &[]);
+        let a = extract_with(&s.archive, Some(&s.parent), ExtractLimits::default()).unwrap();
+        let b = extract_with(&s.archive, Some(&s.parent), ExtractLimits::default()).unwrap();
+        assert_ne!(a.path(), b.path(), "each extraction gets its own directory");
+        assert!(a.path().starts_with(&s.parent));
+        assert_eq!(fs::read(a.path().join("binaries/linux64/m.so")).unwrap(), b"\x7fELF");
+        assert_eq!(fs::read_to_string(a.path().join("modelDescription.xml")).unwrap(), "<fmiModelDescription/>");
+        let dir = a.path().to_owned();
+        drop(a);
+        assert!(!dir.exists(), "the directory is removed on drop");
+        assert!(b.path().exists());
+    }
+
+    #[test]
+    fn refuses_parent_dir_traversal() {
+        assert_refused(&[GOOD, ("../evil.txt", b"x")], &[], "'..'");
+        assert_refused(&[GOOD, ("resources/../../evil.txt", b"x")], &[], "\"resources/../../evil.txt\"");
+    }
+
+    #[test]
+    fn refuses_absolute_paths() {
+        assert_refused(&[GOOD, ("/tmp/evil", b"x")], &[], "absolute path");
+    }
+
+    #[test]
+    fn refuses_backslashes() {
+        assert_refused(&[GOOD, ("..\\evil", b"x")], &[], "backslash");
+    }
+
+    #[test]
+    fn refuses_drive_letters() {
+        assert_refused(&[GOOD, ("C:evil", b"x")], &[], "':'");
+        assert_refused(&[GOOD, ("C:/evil", b"x")], &[], "\"C:/evil\"");
+    }
+
+    #[test]
+    fn refuses_symlinks() {
+        assert_refused(&[GOOD], &[("resources/link", "/etc/passwd")], "symbolic link");
+        // A symlink followed by a file written "through" it must not get that far.
+        assert_refused(&[GOOD], &[("lnk", "..")], "\"lnk\"");
+    }
+
+    #[test]
+    fn refuses_archives_over_the_size_cap() {
+        let s = scratch();
+        make_zip(&s.archive, &[GOOD, ("resources/big.bin", &vec![0u8; 4096])], &[]);
+        let err = extract_with(&s.archive, Some(&s.parent), ExtractLimits { max_uncompressed: 1000 }).unwrap_err();
+        assert!(matches!(err, ArchiveError::TooLarge { .. }), "{err}");
+        assert!(err.to_string().contains("zip bomb"));
+        assert!(fs::read_dir(&s.parent).unwrap().next().is_none());
+    }
+
+    #[test]
+    fn refuses_files_that_are_not_zips() {
+        let s = scratch();
+        fs::write(&s.archive, b"this is not a zip file").unwrap();
+        let err = extract_with(&s.archive, Some(&s.parent), ExtractLimits::default()).unwrap_err();
+        assert!(matches!(err, ArchiveError::NotZip { .. }), "{err}");
+        let err = extract(&s.root.join("missing.fmu")).unwrap_err();
+        assert!(matches!(err, ArchiveError::Open { .. }), "{err}");
+    }
+
+    #[test]
+    fn name_validation() {
+        assert_eq!(validate_name("a/./b/c.txt").unwrap(), PathBuf::from("a/b/c.txt"));
+        assert_eq!(validate_name("dir/").unwrap(), PathBuf::from("dir"));
+        for bad in ["", "/", "..", "a/../../b", "a\\b", "c:", "a\0b", "./"] {
+            assert!(validate_name(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+}

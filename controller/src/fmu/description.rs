@@ -1092,3 +1092,176 @@ fn build_type(p: PendingType) -> Result<SimpleType, DescriptionError> {
         items: p.items,
     })
 }
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A realistic description in the shape of the plant's.
+    pub(crate) const FIXTURE: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<!-- test fixture -->
+<fmiModelDescription fmiVersion="2.0" modelName="truck" guid="{0000-1111}"
+  description="A truck &amp; its tires" version="0.1" generationTool="hand" variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="truck_cs" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="1" providesDirectionalDerivative="false"
+    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canNotUseMemoryManagementFunctions="true"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/><DisplayUnit name="km/h" factor="3.6"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
+    <Unit name="degC"><BaseUnit K="1" offset="273.15"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Angle"><Real quantity="Angle" unit="rad" displayUnit="deg" min="-1" max="1"/></SimpleType>
+    <SimpleType name="Mode" description="longitudinal mode">
+      <Enumeration><Item name="torque" value="1"/><Item name="powertrain" value="2" description="engine"/></Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories><Category name="logAll" description="everything"/></LogCategories>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="steering_angle" valueReference="0" causality="input" description="road-wheel angle">
+      <Real declaredType="Angle" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="throttle" valueReference="1" causality="input"><Real unit="1" start="0" min="0" max="1"/></ScalarVariable>
+    <ScalarVariable name="x" valueReference="100" causality="output" initial="calculated"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="U" valueReference="101" causality="output" initial="calculated"><Real unit="m/s" displayUnit="km/h"/></ScalarVariable>
+    <ScalarVariable name="gear" valueReference="102" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>
+    <ScalarVariable name="use_powertrain" valueReference="200" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="M_s" valueReference="201" causality="parameter" variability="fixed" initial="exact"><Real unit="kg" start="2.4e3" nominal="1000"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="202" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="2"/></ScalarVariable>
+    <ScalarVariable name="label" valueReference="203" causality="parameter" variability="fixed"><String start="HMMWV"/></ScalarVariable>
+    <ScalarVariable name="vx" valueReference="300"><Real derivative="3"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="3"/><Unknown index="4" dependencies=""/><Unknown index="5"/></Outputs>
+  </ModelStructure>
+</fmiModelDescription>
+"#;
+
+    #[test]
+    fn parses_a_full_description() {
+        let md = ModelDescription::parse(FIXTURE).unwrap();
+        assert_eq!(md.fmi_version, "2.0");
+        assert_eq!(md.model_name, "truck");
+        assert_eq!(md.guid, "{0000-1111}");
+        assert_eq!(md.description.as_deref(), Some("A truck & its tires"));
+        assert_eq!(md.variable_naming_convention.as_deref(), Some("flat"));
+        let cs = &md.co_simulation;
+        assert_eq!(cs.model_identifier, "truck_cs");
+        assert!(cs.can_handle_variable_communication_step_size && cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state);
+        assert!(!cs.provides_directional_derivative && !cs.can_interpolate_inputs && !cs.needs_execution_tool);
+        assert!(cs.can_not_use_memory_management_functions);
+        assert_eq!(cs.max_output_derivative_order, 0);
+
+        assert_eq!(md.units.len(), 4);
+        let ms = md.unit("m/s").unwrap();
+        assert_eq!(ms.base_unit.as_ref().unwrap().s, -1);
+        assert_eq!(ms.display_units[0].name, "km/h");
+        assert!((ms.display_units[0].to_display(10.0) - 36.0).abs() < 1e-12);
+        assert_eq!(md.unit("degC").unwrap().base_unit.as_ref().unwrap().offset, 273.15);
+
+        let angle = md.simple_type("Angle").unwrap();
+        assert_eq!((angle.var_type, angle.unit.as_deref(), angle.display_unit.as_deref()), (VarType::Real, Some("rad"), Some("deg")));
+        let mode = md.simple_type("Mode").unwrap();
+        assert_eq!(mode.items.len(), 2);
+        assert_eq!(mode.items[1].value, 2);
+        assert_eq!(md.log_categories[0].name, "logAll");
+        let de = md.default_experiment.as_ref().unwrap();
+        assert_eq!((de.start_time, de.stop_time, de.step_size, de.tolerance), (Some(0.0), Some(10.0), Some(0.01), None));
+
+        assert_eq!(md.variables.len(), 10);
+        let steer = md.variable("steering_angle").unwrap();
+        assert_eq!(steer.value_reference, 0);
+        assert_eq!(steer.causality, Causality::Input);
+        assert_eq!(steer.variability, Variability::Continuous);
+        assert_eq!(steer.unit.as_deref(), Some("rad"), "unit comes from the declared type");
+        assert_eq!(steer.display_unit.as_deref(), Some("deg"));
+        assert_eq!((steer.min, steer.max), (Some(-1.0), Some(1.0)));
+        assert_eq!(steer.start, Some(StartValue::Real(0.0)));
+        assert_eq!(steer.description.as_deref(), Some("road-wheel angle"));
+        assert_eq!(steer.pos.line, 24);
+
+        let gear = md.variable("gear").unwrap();
+        assert_eq!((gear.var_type, gear.variability, gear.initial), (VarType::Integer, Variability::Discrete, Some(Initial::Calculated)));
+        assert_eq!(md.variable("use_powertrain").unwrap().start, Some(StartValue::Boolean(true)));
+        assert_eq!(md.variable("M_s").unwrap().start, Some(StartValue::Real(2400.0)));
+        assert_eq!(md.variable("M_s").unwrap().nominal, Some(1000.0));
+        assert_eq!(md.variable("mode").unwrap().start, Some(StartValue::Integer(2)));
+        assert_eq!(md.variable("mode").unwrap().var_type, VarType::Enumeration);
+        assert_eq!(md.variable("label").unwrap().start, Some(StartValue::String("HMMWV".into())));
+        let vx = md.variable("vx").unwrap();
+        assert_eq!((vx.causality, vx.derivative), (Causality::Local, Some(3)));
+
+        let outs: Vec<&str> = md.outputs().map(|v| v.name.as_str()).collect();
+        assert_eq!(outs, ["x", "U", "gear"]);
+        assert_eq!(md.structure_outputs, [2, 3, 4]);
+        let ins: Vec<&str> = md.inputs().map(|v| v.name.as_str()).collect();
+        assert_eq!(ins, ["steering_angle", "throttle"]);
+        // The JSON form used by `agv fmu info --json`.
+        let json = serde_json::to_value(&md).unwrap();
+        assert_eq!(json["co_simulation"]["model_identifier"], "truck_cs");
+        assert_eq!(json["variables"][0]["causality"], "input");
+    }
+
+    fn err(xml: &str) -> String {
+        ModelDescription::parse(xml).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn malformed_xml_is_reported_with_its_position() {
+        let e = err("<fmiModelDescription fmiVersion=\"2.0\">\n  <CoSimulation modelIdentifier=\"a\">\n</fmiModelDescription>");
+        assert!(e.starts_with("malformed XML at line 3"), "{e}");
+        let e = err("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"a\" guid=\"g\">\n<CoSimulation modelIdentifier=\"a\"/>\n<ModelVariables>");
+        assert!(e.contains("malformed XML") || e.contains("unexpected end"), "{e}");
+        let e = err("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"a\" modelName=\"b\"/>");
+        assert!(e.contains("malformed XML at line 1"), "{e}");
+        let e = err("");
+        assert!(e.contains("empty document"), "{e}");
+        let e = err("<notAnFmu/>");
+        assert!(e.contains("root element is <notAnFmu>"), "{e}");
+    }
+
+    #[test]
+    fn missing_required_attributes_are_named() {
+        let e = err(&FIXTURE.replace(" guid=\"{0000-1111}\"", ""));
+        assert!(e.contains("<fmiModelDescription> at line 3, column 1 lacks the required attribute \"guid\""), "{e}");
+        let e = err(&FIXTURE.replace("<ScalarVariable name=\"throttle\" valueReference=\"1\"", "<ScalarVariable name=\"throttle\""));
+        assert!(e.contains("<ScalarVariable> at line 27, column 5") && e.contains("\"valueReference\""), "{e}");
+        let e = err(&FIXTURE.replace("modelIdentifier=\"truck_cs\" ", ""));
+        assert!(e.contains("<CoSimulation>") && e.contains("\"modelIdentifier\""), "{e}");
+        let e = err(&FIXTURE.replace("<Unknown index=\"3\"/>", "<Unknown/>"));
+        assert!(e.contains("<Unknown>") && e.contains("\"index\""), "{e}");
+    }
+
+    #[test]
+    fn invalid_values_are_reported() {
+        let e = err(&FIXTURE.replace("valueReference=\"1\"", "valueReference=\"one\""));
+        assert!(e.contains("valueReference=\"one\" is invalid"), "{e}");
+        let e = err(&FIXTURE.replace("causality=\"input\" description", "causality=\"sideways\" description"));
+        assert!(e.contains("causality=\"sideways\""), "{e}");
+        let e = err(&FIXTURE.replace("start=\"2.4e3\"", "start=\"heavy\""));
+        assert!(e.contains("start=\"heavy\"") && e.contains("real number"), "{e}");
+        let e = err(&FIXTURE.replace("canGetAndSetFMUstate=\"true\"", "canGetAndSetFMUstate=\"maybe\""));
+        assert!(e.contains("true or false"), "{e}");
+        let e = err(&FIXTURE.replace("declaredType=\"Angle\"", "declaredType=\"Nope\""));
+        assert!(e.contains("declaredType \"Nope\""), "{e}");
+        let e = err(&FIXTURE.replace("<Unknown index=\"5\"/>", "<Unknown index=\"50\"/>"));
+        assert!(e.contains("index 50 is out of range"), "{e}");
+        let e = err(&FIXTURE.replace("<Real unit=\"m\"/>", ""));
+        assert!(e.contains("\"x\" has no type element"), "{e}");
+    }
+
+    #[test]
+    fn wrong_version_model_exchange_and_duplicates_are_refused() {
+        let e = err(&FIXTURE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""));
+        assert!(e.contains("unsupported fmiVersion \"3.0\""), "{e}");
+        let me = FIXTURE.replace("<CoSimulation modelIdentifier=\"truck_cs\"", "<ModelExchange modelIdentifier=\"truck_me\"");
+        let e = err(&me);
+        assert!(e.contains("does not support Co-Simulation") && e.contains("Model Exchange"), "{e}");
+        let dup = FIXTURE.replace("name=\"throttle\"", "name=\"steering_angle\"");
+        let e = err(&dup);
+        assert!(e.contains("duplicate variable name \"steering_angle\" at line 27, column 5") && e.contains("first defined at line 24, column 5"), "{e}");
+    }
+}

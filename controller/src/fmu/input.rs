@@ -65,18 +65,19 @@ impl InputTable {
     pub fn from_reader<R: Read>(reader: R, md: &ModelDescription) -> Result<Self> {
         let mut rdr = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).comment(Some(b'#')).from_reader(reader);
         let headers = rdr.headers().context("cannot read the CSV header")?.clone();
-        let mut time_col = None;
+        let time_cols: Vec<usize> = headers.iter().enumerate().filter(|(_, h)| split_unit(h).0 == "time").map(|(i, _)| i).collect();
+        ensure!(!time_cols.is_empty(), "the header has no time column (expected a column named \"time\" or \"time [s]\")");
+        ensure!(time_cols.len() == 1, "the header has more than one time column");
+        let time_col = time_cols[0];
         // (csv column, factor, offset): value_si = (value - offset) / factor
         let mut plan: Vec<(usize, f64, f64)> = Vec::new();
         let mut columns: Vec<InputColumn> = Vec::new();
         for (i, h) in headers.iter().enumerate() {
             let (name, unit) = split_unit(h);
-            if name == "time" {
-                ensure!(time_col.is_none(), "the header has more than one time column");
+            if i == time_col {
                 if let Some(u) = unit {
                     ensure!(u == "s", "the time column must be in seconds, found [{u}]");
                 }
-                time_col = Some(i);
                 continue;
             }
             ensure!(!name.is_empty(), "column {} has an empty name", i + 1);
@@ -113,7 +114,6 @@ impl InputTable {
             plan.push((i, factor, offset));
             columns.push(InputColumn { name: name.to_owned(), value_reference: var.value_reference, var_type: var.var_type, discrete: var.var_type != VarType::Real || matches!(var.variability, Variability::Discrete | Variability::Tunable), values: Vec::new() });
         }
-        let time_col = time_col.context("the header has no time column (expected a column named \"time\" or \"time [s]\")")?;
         let mut times = Vec::new();
         for (row, rec) in rdr.records().enumerate() {
             let line = row + 2;
@@ -224,4 +224,86 @@ pub fn interpolate(times: &[f64], values: &[f64], time: f64, discrete: bool, aft
     let w0 = (t1 - time) / (t1 - t0);
     let w1 = 1.0 - w0;
     w0 * v0 + w1 * v1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn md() -> ModelDescription {
+        ModelDescription::parse(crate::fmu::description::tests::FIXTURE).unwrap()
+    }
+
+    fn table(csv: &str) -> Result<InputTable> {
+        InputTable::from_reader(csv.as_bytes(), &md())
+    }
+
+    #[test]
+    fn splits_units_from_headers() {
+        assert_eq!(split_unit("time [s]"), ("time", Some("s")));
+        assert_eq!(split_unit(" steering_angle[deg] "), ("steering_angle", Some("deg")));
+        assert_eq!(split_unit("throttle"), ("throttle", None));
+        assert_eq!(split_unit("[odd]"), ("[odd]", None));
+    }
+
+    #[test]
+    fn linear_interpolation_with_holds_outside() {
+        let t = [0.0, 1.0, 3.0];
+        let v = [0.0, 10.0, -10.0];
+        for (time, want) in [(-1.0, 0.0), (0.0, 0.0), (0.25, 2.5), (1.0, 10.0), (2.0, 0.0), (3.0, -10.0), (99.0, -10.0)] {
+            assert!((interpolate(&t, &v, time, false, true) - want).abs() < 1e-12, "t={time}");
+        }
+        // Discrete: the last row at or before the time.
+        assert_eq!(interpolate(&t, &v, 0.99, true, true), 0.0);
+        assert_eq!(interpolate(&t, &v, 1.0, true, true), 10.0);
+        assert_eq!(interpolate(&t, &v, 1.0, true, false), 0.0);
+        assert_eq!(interpolate(&[2.0], &[7.0], 0.0, false, false), 7.0);
+    }
+
+    #[test]
+    fn repeated_time_stamps_are_steps() {
+        let t = [0.0, 1.0, 1.0, 2.0];
+        let v = [0.0, 1.0, 5.0, 5.0];
+        assert_eq!(interpolate(&t, &v, 1.0, false, false), 1.0, "before the step");
+        assert_eq!(interpolate(&t, &v, 1.0, false, true), 5.0, "after the step");
+        assert!((interpolate(&t, &v, 0.5, false, true) - 0.5).abs() < 1e-15);
+        assert_eq!(interpolate(&t, &v, 1.5, false, true), 5.0);
+    }
+
+    #[test]
+    fn reads_csv_with_units_and_converts_display_units() {
+        let tab = table("time [s],steering_angle [deg],throttle\n0,0,0\n1,90,0.5\n# a comment\n2,180,1\n").unwrap();
+        assert_eq!(tab.times, [0.0, 1.0, 2.0]);
+        assert_eq!(tab.columns.len(), 2);
+        assert_eq!(tab.columns[0].name, "steering_angle");
+        assert_eq!(tab.columns[0].value_reference, 0);
+        assert!((tab.columns[0].values[1] - std::f64::consts::FRAC_PI_2).abs() < 1e-12, "deg converted to rad");
+        assert!((tab.value(1, 1.5, true) - 0.75).abs() < 1e-12);
+        assert!(tab.events().is_empty());
+        let stepped = table("time,throttle\n0,0\n1,0\n1,1\n2,1\n").unwrap();
+        assert_eq!(stepped.events(), [1.0]);
+        assert_eq!(InputTable::next_event(&stepped.events(), 0.0), 1.0);
+        assert_eq!(InputTable::next_event(&stepped.events(), 1.0), f64::INFINITY);
+    }
+
+    fn err(csv: &str) -> String {
+        format!("{:#}", table(csv).unwrap_err())
+    }
+
+    #[test]
+    fn bad_csv_is_refused_with_clear_messages() {
+        assert!(err("t,throttle\n0,1\n").contains("no time column"));
+        assert!(err("time,brake\n0,1\n").contains("no variable named \"brake\""));
+        assert!(err("time,x\n0,1\n").contains("causality output"));
+        assert!(err("time,M_s\n0,1\n").contains("causality parameter"));
+        assert!(err("time,throttle\n0,1\n2,1\n1,1\n").contains("line 4: time 1 is before the previous time 2"));
+        assert!(err("time,throttle\n0,abc\n").contains("line 2, column \"throttle\": \"abc\" is not a valid Real value"));
+        assert!(err("time,throttle\n0,NaN\n").contains("not finite"));
+        assert!(err("time,throttle\n0,inf\n").contains("not finite"));
+        assert!(err("time,throttle\n0\n").contains("line 2"));
+        assert!(err("time,throttle\n").contains("no rows"));
+        assert!(err("time [min],throttle\n0,1\n").contains("seconds"));
+        assert!(err("time,steering_angle [furlong]\n0,1\n").contains("unit [furlong]"));
+        assert!(err("time,throttle,throttle\n0,1,1\n").contains("twice"));
+    }
 }
