@@ -6,6 +6,10 @@ use clap::Parser;
 fn main() {
     let cli = agv::cli::Cli::parse();
     if let Err(e) = agv::cli::run(cli) {
+        // Output piped into `head` and closed early is not a failure.
+        if e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)) {
+            return;
+        }
         let mut printed = e.to_string();
         eprintln!("error: {printed}");
         for cause in e.chain().skip(1) {

@@ -44,13 +44,13 @@ pub struct SimulateArgs {
     /// The .fmu file.
     pub fmu: PathBuf,
     /// Stop time in s (default: the DefaultExperiment's).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub stop_time: Option<f64>,
     /// Communication step in s (default: the DefaultExperiment's stepSize).
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Start time in s (default: the DefaultExperiment's, else 0).
-    #[arg(long, value_name = "T0")]
+    #[arg(long, value_name = "T0", allow_negative_numbers = true)]
     pub start_time: Option<f64>,
     /// Input CSV: a `time` column and one column per input (`name` or `name [unit]`).
     #[arg(long, value_name = "CSV")]
