@@ -1,4 +1,18 @@
 //! `agv fmu`: inspect an FMU (`info`) and run it in open loop (`simulate`).
+//!
+//! ```text
+//! agv fmu info target/fmu/agv_plant.fmu            # identifiers, capabilities, variables
+//! agv fmu info --json target/fmu/agv_plant.fmu     # the whole model description as JSON
+//! agv fmu simulate target/fmu/agv_plant.fmu --stop-time 10 --step 0.01 \
+//!     --input inputs.csv --param initial_speed=20 --param use_powertrain=false \
+//!     --output out.csv
+//! ```
+//!
+//! The input CSV has a `time` (or `time [s]`) column and one column per input, named
+//! `name` or `name [unit]` (the unit may be a display unit, e.g. `steering_angle [deg]`);
+//! values are interpolated linearly between rows and held outside them, as fmpy does.
+//! The output CSV has `time [s]` and every output as `name [unit]`, one row at the start
+//! time (after initialisation) and one after each communication step.
 
 use std::io::Write;
 use std::path::PathBuf;

@@ -791,11 +791,7 @@ impl FmuInstance {
         self.own(state)?;
         let set = self.state_fn(self.core.functions.set_fmu_state, "fmi2SetFMUstate", self.can_state(), "canGetAndSetFMUstate is false")?;
         // SAFETY: the state belongs to this instance.
-        self.core.call("fmi2SetFMUstate", |_, c| unsafe { set(c, state.ptr) })?;
-        if self.phase == Phase::Terminated || self.phase == Phase::Instantiated {
-            self.phase = Phase::StepComplete;
-        }
-        Ok(())
+        self.core.call("fmi2SetFMUstate", |_, c| unsafe { set(c, state.ptr) })
     }
 
     /// Restore a state and set the tracked time to `time` (the time it was saved at).
@@ -858,4 +854,40 @@ fn fmi_bool(b: bool) -> fmi2Boolean {
 /// A C string from Rust text, dropping interior NUL bytes (names and GUIDs have none).
 fn cstring(s: &str) -> CString {
     CString::new(s.replace('\0', "")).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmu::description::tests::FIXTURE;
+
+    #[test]
+    fn file_uris_are_percent_encoded() {
+        assert_eq!(file_uri(Path::new("/tmp/fmu-1/resources")), "file:///tmp/fmu-1/resources/");
+        assert_eq!(file_uri(Path::new("/tmp/a b/r%s")), "file:///tmp/a%20b/r%25s/");
+    }
+
+    #[test]
+    fn values_parse_per_type_and_settability_follows_causality() {
+        let md = ModelDescription::parse(FIXTURE).unwrap();
+        let v = |n| md.variable(n).unwrap();
+        assert_eq!(Value::parse_for(v("M_s"), " 2500.5 ").unwrap(), Value::Real(2500.5));
+        assert_eq!(Value::parse_for(v("use_powertrain"), "FALSE").unwrap(), Value::Boolean(false));
+        assert_eq!(Value::parse_for(v("use_powertrain"), "1").unwrap(), Value::Boolean(true));
+        assert_eq!(Value::parse_for(v("mode"), "2").unwrap(), Value::Integer(2));
+        assert_eq!(Value::parse_for(v("label"), "a b").unwrap(), Value::String("a b".into()));
+        let e = Value::parse_for(v("mode"), "2.5").unwrap_err();
+        assert!(e.to_string().contains("expected an integer"), "{e}");
+        assert!(FmuInstance::check_settable(v("throttle")).is_ok());
+        assert!(FmuInstance::check_settable(v("M_s")).is_ok());
+        let e = FmuInstance::check_settable(v("x")).unwrap_err();
+        assert!(e.to_string().contains("causality output"), "{e}");
+        assert!(FmuInstance::check_settable(v("vx")).is_err(), "locals are not settable");
+    }
+
+    #[test]
+    fn status_errors_carry_the_fmu_message() {
+        let e = FmuError::Status { function: "fmi2DoStep", status: fmi2Status::fmi2Discard, message: Some("too big".into()) };
+        assert_eq!(e.to_string(), "fmi2DoStep failed with fmi2Discard: too big");
+    }
 }

@@ -57,8 +57,8 @@ pub enum OpenError {
     Description {
         /// The FMU path.
         fmu: PathBuf,
-        /// The parse error.
-        source: DescriptionError,
+        /// The parse error (boxed: it is large).
+        source: Box<DescriptionError>,
     },
     /// The shared library could not be loaded.
     #[error(transparent)]
@@ -111,7 +111,7 @@ impl Fmu {
         if !md.is_file() {
             return Err(OpenError::NoDescription { fmu: path.to_owned() });
         }
-        ModelDescription::from_file(&md).map_err(|source| OpenError::Description { fmu: path.to_owned(), source })
+        ModelDescription::from_file(&md).map_err(|e| OpenError::Description { fmu: path.to_owned(), source: Box::new(e) })
     }
 
     /// The `.fmu` path.
