@@ -4,6 +4,7 @@
 //! `run` function, a variant in [`Command`], and one arm in [`run`].
 
 pub mod fmu;
+pub mod plot;
 
 use clap::{ArgAction, Parser, Subcommand};
 
@@ -27,6 +28,8 @@ pub struct Cli {
 pub enum Command {
     /// Inspect and run FMI 2.0 Co-Simulation FMUs.
     Fmu(fmu::FmuArgs),
+    /// Draw the standard figure of a time-series CSV as SVG.
+    Plot(plot::PlotArgs),
 }
 
 /// Set up env_logger from the verbosity flags; RUST_LOG directives apply on top.
@@ -55,5 +58,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     init_logging(cli.verbose, cli.quiet);
     match cli.command {
         Command::Fmu(args) => fmu::run(args),
+        Command::Plot(args) => plot::run(args),
     }
 }

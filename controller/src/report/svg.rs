@@ -118,12 +118,12 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
     let py = |y: f64| oy + mt + (1.0 - (y - y0) / (y1 - y0)) * ph;
     let _ = writeln!(out, r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#fff" stroke="#444"/>"##, ox + ml, oy + mt, pw, ph);
     for t in nice_ticks(x0, x1, 8) {
-        let X = px(t);
-        let _ = writeln!(out, r##"<line x1="{X:.1}" y1="{:.1}" x2="{X:.1}" y2="{:.1}" stroke="#e4e4e4"/><text x="{X:.1}" y="{:.1}" font-size="11" text-anchor="middle">{}</text>"##, oy + mt, oy + mt + ph, oy + mt + ph + 14.0, fmt_tick(t));
+        let sx = px(t);
+        let _ = writeln!(out, r##"<line x1="{sx:.1}" y1="{:.1}" x2="{sx:.1}" y2="{:.1}" stroke="#e4e4e4"/><text x="{sx:.1}" y="{:.1}" font-size="11" text-anchor="middle">{}</text>"##, oy + mt, oy + mt + ph, oy + mt + ph + 14.0, fmt_tick(t));
     }
     for t in nice_ticks(y0, y1, 5) {
-        let Y = py(t);
-        let _ = writeln!(out, r##"<line x1="{:.1}" y1="{Y:.1}" x2="{:.1}" y2="{Y:.1}" stroke="#e4e4e4"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="end">{}</text>"##, ox + ml, ox + ml + pw, ox + ml - 5.0, Y + 4.0, fmt_tick(t));
+        let sy = py(t);
+        let _ = writeln!(out, r##"<line x1="{:.1}" y1="{sy:.1}" x2="{:.1}" y2="{sy:.1}" stroke="#e4e4e4"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="end">{}</text>"##, ox + ml, ox + ml + pw, ox + ml - 5.0, sy + 4.0, fmt_tick(t));
     }
     let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" font-size="13" font-weight="bold">{}</text>"#, ox + ml, oy + mt - 8.0, esc(&panel.title));
     let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">{}</text>"#, ox + ml + 0.5 * pw, oy + h - 8.0, esc(&panel.x_label));

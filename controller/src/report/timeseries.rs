@@ -48,9 +48,46 @@ impl Table {
         Ok(t)
     }
 
+    /// The time column (`time` or `t`).
+    pub fn time(&self) -> Option<&Vec<f64>> {
+        self.col("time").or_else(|| self.col("t"))
+    }
+
+    /// Add the columns of `other` that this table lacks, linearly interpolated onto this
+    /// table's time (held constant outside `other`'s time range).
+    pub fn merge_interpolated(&mut self, other: &Table) -> Result<()> {
+        let t = self.time().context("the first CSV has no time column")?.clone();
+        let ot = other.time().context("the second CSV has no time column")?;
+        if ot.windows(2).any(|w| w[1] < w[0]) {
+            bail!("the second CSV's time is not increasing");
+        }
+        for (i, name) in other.names.iter().enumerate() {
+            if name == "time" || name == "t" || self.col(name).is_some() {
+                continue;
+            }
+            let v = &other.columns[i];
+            let col = t.iter().map(|&x| interp(ot, v, x)).collect();
+            self.names.push(name.clone());
+            self.units.push(other.units[i].clone());
+            self.columns.push(col);
+        }
+        Ok(())
+    }
+
     /// The column called `name`.
     pub fn col(&self, name: &str) -> Option<&Vec<f64>> {
         self.names.iter().position(|n| n == name).map(|i| &self.columns[i])
+    }
+}
+
+fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    match xs.iter().position(|&v| v >= x) {
+        None => *ys.last().unwrap_or(&f64::NAN),
+        Some(0) => ys[0],
+        Some(i) => {
+            let w = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
+            ys[i - 1] + w * (ys[i] - ys[i - 1])
+        }
     }
 }
 
@@ -126,6 +163,12 @@ mod tests {
         std::fs::write(&p, "time [s],x [m]\n0,abc\n").unwrap();
         let e = format!("{:#}", Table::read(&p).unwrap_err());
         assert!(e.contains("'abc' is not a number"), "{e}");
+        let q = dir.path().join("in.csv");
+        std::fs::write(&q, "time [s],steering_angle [rad]\n0,0\n0.2,0.2\n").unwrap();
+        std::fs::write(&p, "time [s],x [m]\n0,0\n0.1,1\n").unwrap();
+        let mut t = Table::read(&p).unwrap();
+        t.merge_interpolated(&Table::read(&q).unwrap()).unwrap();
+        assert_eq!(t.col("steering_angle").unwrap(), &vec![0.0, 0.1]);
         std::fs::write(&p, "a,b\n1,2\n").unwrap();
         assert!(plant_figure(&Table::read(&p).unwrap(), "x").is_err());
     }
