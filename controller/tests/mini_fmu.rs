@@ -117,6 +117,11 @@ fn runs_with_typed_access_and_forwards_formatted_log_messages() {
     inst.set_real(&[u], &[1e9]).unwrap();
     inst.step(0.1).unwrap();
     assert!(logged("fmi2DoStep returned fmi2Warning"), "{:?}", LOGS.lock().unwrap());
+    // Optional functions the fixture does not have are reported, not called.
+    let e = inst.get_directional_derivative(&[1], &[0], &[1.0], &mut [0.0]).unwrap_err();
+    assert!(e.to_string().contains("providesDirectionalDerivative is false"), "{e}");
+    let e = inst.last_successful_time().unwrap_err();
+    assert!(e.to_string().contains("fmi2GetRealStatus is not available"), "{e}");
     inst.terminate().unwrap();
     inst.reset().unwrap();
     assert_eq!(inst.get_real_by_name("y").unwrap(), 0.0);

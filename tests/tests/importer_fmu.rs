@@ -170,6 +170,8 @@ fn a_nan_input_is_an_error() {
     let e = inst.set_real_by_name("throttle", f64::INFINITY).unwrap_err();
     assert!(matches!(e, FmuError::NonFinite { .. }), "{e}");
     inst.step(0.01).unwrap();
+    assert!((inst.last_successful_time().unwrap() - 0.01).abs() < 1e-12, "fmi2GetRealStatus answers");
+    assert!(!inst.terminated().unwrap());
     // By value reference it reaches the FMU, which answers fmi2Error (and logs why).
     let steer = inst.value_reference("steering_angle", VarType::Real).unwrap();
     let e = inst.set_real(&[steer], &[f64::NAN]).unwrap_err();

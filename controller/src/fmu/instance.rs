@@ -826,6 +826,48 @@ impl FmuInstance {
         Ok(FmuState { core: Arc::clone(&self.core), ptr })
     }
 
+    // ---- optional functions -------------------------------------------------------------
+
+    /// `fmi2GetDirectionalDerivative`: `dv_unknown = J * dv_known` for the given unknown
+    /// and known value references (only when `providesDirectionalDerivative`).
+    pub fn get_directional_derivative(&mut self, unknown: &[u32], known: &[u32], dv_known: &[f64], dv_unknown: &mut [f64]) -> Result<(), FmuError> {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let declared = self.description.co_simulation.provides_directional_derivative;
+        let f = self.state_fn(self.core.functions.get_directional_derivative, F, declared, "providesDirectionalDerivative is false")?;
+        same_len(F, known.len(), dv_known.len())?;
+        same_len(F, unknown.len(), dv_unknown.len())?;
+        // SAFETY: each slice has the length passed with it.
+        self.core.call(F, |_, c| unsafe {
+            f(c, unknown.as_ptr(), unknown.len(), known.as_ptr(), known.len(), dv_known.as_ptr(), dv_unknown.as_mut_ptr())
+        })
+    }
+
+    /// `fmi2CancelStep` (only meaningful for asynchronous FMUs).
+    pub fn cancel_step(&mut self) -> Result<(), FmuError> {
+        let f = self.core.functions.cancel_step.ok_or(FmuError::Unsupported { function: "fmi2CancelStep", reason: "the library does not export it" })?;
+        // SAFETY: valid component.
+        self.core.call("fmi2CancelStep", |_, c| unsafe { f(c) })
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`: where the last step really ended,
+    /// e.g. after `fmi2DoStep` returned fmi2Discard.
+    pub fn last_successful_time(&mut self) -> Result<f64, FmuError> {
+        let f = self.core.functions.get_real_status.ok_or(FmuError::Unsupported { function: "fmi2GetRealStatus", reason: "the library does not export it" })?;
+        let mut v = 0.0;
+        // SAFETY: v is a valid out pointer.
+        self.core.call("fmi2GetRealStatus", |_, c| unsafe { f(c, fmi2StatusKind::fmi2LastSuccessfulTime, &mut v) })?;
+        Ok(v)
+    }
+
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU asks to end the simulation.
+    pub fn terminated(&mut self) -> Result<bool, FmuError> {
+        let f = self.core.functions.get_boolean_status.ok_or(FmuError::Unsupported { function: "fmi2GetBooleanStatus", reason: "the library does not export it" })?;
+        let mut v = fmi2False;
+        // SAFETY: v is a valid out pointer.
+        self.core.call("fmi2GetBooleanStatus", |_, c| unsafe { f(c, fmi2StatusKind::fmi2Terminated, &mut v) })?;
+        Ok(v != fmi2False)
+    }
+
     fn own(&self, state: &FmuState) -> Result<(), FmuError> {
         if Arc::ptr_eq(&self.core, &state.core) {
             Ok(())
