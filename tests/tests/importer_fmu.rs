@@ -120,7 +120,7 @@ fn simulate_refuses_bad_requests_clearly() {
 /// Steer sinusoidally and record (x, y, U, psi) per step.
 fn run_to(inst: &mut FmuInstance, t_end: f64, h: f64) -> Vec<[f64; 4]> {
     let steer = inst.value_reference("steering_angle", VarType::Real).unwrap();
-    let outs: Vec<u32> = ["x", "y", "U", "psi"].iter().map(|n| inst.value_reference(n, VarType::Real).unwrap()).collect();
+    let outs = inst.value_references(&["x", "y", "U", "psi"], VarType::Real).unwrap();
     let mut y = [0.0; 4];
     let mut rec = Vec::new();
     while inst.time() < t_end - 1e-9 {

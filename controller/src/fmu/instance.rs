@@ -694,6 +694,12 @@ impl FmuInstance {
         Ok(v.value_reference)
     }
 
+    /// The value references of several variables of one type, in order (resolve once,
+    /// then use the by-value-reference calls in the loop).
+    pub fn value_references(&self, names: &[&str], expected: VarType) -> Result<Vec<u32>, FmuError> {
+        names.iter().map(|n| self.value_reference(n, expected)).collect()
+    }
+
     /// Check that a variable may be set (inputs and non-constant parameters).
     pub fn check_settable(var: &ScalarVariable) -> Result<(), FmuError> {
         let ok = match var.causality {
@@ -902,6 +908,14 @@ fn cstring(s: &str) -> CString {
 mod tests {
     use super::*;
     use crate::fmu::description::tests::FIXTURE;
+
+    #[test]
+    fn instances_states_and_fmus_can_move_between_threads() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<FmuInstance>();
+        send_sync::<FmuState>();
+        send_sync::<crate::fmu::Fmu>();
+    }
 
     #[test]
     fn file_uris_are_percent_encoded() {
