@@ -29,6 +29,7 @@ interpolates linearly at its own communication points, reproduces the same input
 """
 
 import argparse
+import json
 import ctypes
 import csv
 import math
@@ -129,6 +130,9 @@ def main():
     parser.add_argument("--fmu", default=os.path.join(root, "target", "fmu", "agv_plant.fmu"))
     parser.add_argument("--output", default=os.path.join(root, "results", "fmpy", "outputs.csv"))
     parser.add_argument("--inputs-out", default=os.path.join(root, "results", "fmpy", "inputs.csv"))
+    parser.add_argument("--spec-out", default=os.path.join(root, "results", "fmpy", "run.json"),
+                        help="JSON with the scripted run's start/stop time, step and start values, "
+                             "so that another importer can replay it")
     args = parser.parse_args()
 
     problems = validate_fmu(args.fmu)
@@ -173,7 +177,7 @@ def main():
     if len(result) != len(times) or any(float(a) != b for a, b in zip(result["time"], times)):
         fail("scripted run: the recorded times are not the communication grid i * 0.01")
 
-    for path in (args.output, args.inputs_out):
+    for path in (args.output, args.inputs_out, args.spec_out):
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     with open(args.inputs_out, "w", newline="") as f:
         w = csv.writer(f)
@@ -185,6 +189,9 @@ def main():
         w.writerow(["time"] + outputs)
         for row in result:
             w.writerow([repr(float(row["time"]))] + [repr(row[n].item()) for n in outputs])
+    with open(args.spec_out, "w") as f:
+        json.dump({"start_time": 0.0, "stop_time": STOP_TIME, "step": STEP,
+                   "start_values": {"initial_speed": INITIAL_SPEED}}, f, indent=2)
     print(f"scripted run: {len(result)} rows; outputs -> {args.output}; inputs -> {args.inputs_out}")
     print(f"  final x = {float(result['x'][-1])!r} m, y = {float(result['y'][-1])!r} m, "
           f"U = {float(result['U'][-1])!r} m/s")
