@@ -188,7 +188,7 @@ impl Plant {
         self.state = x;
         self.gear = gear;
         self.since_shift = p.shift_min_interval;
-        self.outputs = self.evaluate(&self.state).1;
+        self.outputs = self.evaluate(&self.state, true).1;
     }
 
     /// Validate the parameters and build the initial state.
@@ -224,7 +224,7 @@ impl Plant {
     }
 
     /// State derivative and the outputs at state `x`.
-    fn evaluate(&self, x: &[f64; NS]) -> ([f64; NS], Outputs) {
+    fn evaluate(&self, x: &[f64; NS], want_outputs: bool) -> ([f64; NS], Outputs) {
         let p = &self.params;
         let g = &self.geometry;
         let inp = &self.inputs;
@@ -282,10 +282,12 @@ impl Plant {
             f.fx[i] = tf.fx * cd - tf.fy * sd;
             f.fy[i] = tf.fx * sd + tf.fy * cd;
             f.torque[i] = drive_per_wheel + brake::opposing(p, brake_cap + torque_brake_cmd, b.omega[i]);
-            out.Fx[i] = tf.fx;
-            out.Fy[i] = tf.fy;
-            out.alpha[i] = ta_eff.atan();
-            out.kappa[i] = k_eff;
+            if want_outputs {
+                out.Fx[i] = tf.fx;
+                out.Fy[i] = tf.fy;
+                out.alpha[i] = ta_eff.atan();
+                out.kappa[i] = k_eff;
+            }
         }
         let (db, acc) = body::rates(p, g, &b, &f);
         pack_body(&db, &mut dx);
@@ -294,6 +296,9 @@ impl Plant {
         dx[I_PT + 2] = dpt.fuel;
         dx[I_PT + 3] = dpt.shaft_twist;
         dx[I_VB] = brake::volume_rate(p, inp.brake, v_brake);
+        if !want_outputs {
+            return (dx, out);
+        }
 
         let (ss, cs) = b.psi.sin_cos();
         out.x = b.x + p.L_f * cs;
@@ -333,10 +338,10 @@ impl Plant {
         let dt = h / n as f64;
         for _ in 0..n {
             let x = self.state;
-            let k1 = self.evaluate(&x).0;
-            let k2 = self.evaluate(&axpy(&x, 0.5 * dt, &k1)).0;
-            let k3 = self.evaluate(&axpy(&x, 0.5 * dt, &k2)).0;
-            let k4 = self.evaluate(&axpy(&x, dt, &k3)).0;
+            let k1 = self.evaluate(&x, false).0;
+            let k2 = self.evaluate(&axpy(&x, 0.5 * dt, &k1), false).0;
+            let k3 = self.evaluate(&axpy(&x, 0.5 * dt, &k2), false).0;
+            let k4 = self.evaluate(&axpy(&x, dt, &k3), false).0;
             let mut next = x;
             for j in 0..NS {
                 next[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
@@ -348,7 +353,7 @@ impl Plant {
             self.state = next;
             self.discrete_update(dt);
         }
-        self.outputs = self.evaluate(&self.state).1;
+        self.outputs = self.evaluate(&self.state, true).1;
         Ok(())
     }
 
@@ -425,7 +430,7 @@ impl Plant {
             initialized: v[k + 2] != 0.0,
             outputs: Outputs::default(),
         };
-        restored.outputs = restored.evaluate(&restored.state).1;
+        restored.outputs = restored.evaluate(&restored.state, true).1;
         *self = restored;
         Ok(())
     }

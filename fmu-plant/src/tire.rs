@@ -24,11 +24,12 @@ fn mf(b: f64, c: f64, d: f64, e: f64, x: f64) -> f64 {
     d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
 }
 
+/// The combined-slip weighting cos(C atan(B x - E (B x - atan(B x)))), the numerator of
+/// G_xa and G_yk.
 #[inline]
-fn weight(b: f64, c: f64, e: f64, x: f64, shift: f64) -> f64 {
-    let num = (c * (b * x - e * (b * x - (b * x).atan())).atan()).cos();
-    let den = (c * (b * shift - e * (b * shift - (b * shift).atan())).atan()).cos();
-    num / den
+fn weight_num(b: f64, c: f64, e: f64, x: f64) -> f64 {
+    let bx = b * x;
+    (c * (bx - e * (bx - bx.atan())).atan()).cos()
 }
 
 /// Combined-slip forces for slip ratio `kappa`, slip `tan_alpha` (tan of the slip angle,
@@ -58,17 +59,21 @@ pub fn combined(p: &Params, kappa: f64, tan_alpha: f64, fz: f64) -> TireForces {
     let dy = muy * fz;
     // pEy3 = 0 in the HMMWV file: no asymmetry of the lateral curvature.
     let ey = (p.pEy1 + p.pEy2 * dfz).min(1.0);
-    let kya = p.pKy1 * fz0 * (2.0 * (fz / (p.pKy2 * fz0)).atan()).sin();
+    let kya = cornering_stiffness(p, fz);
     let by = kya / (cy * dy + EPS);
     let svy = fz * p.pVy1;
     let fy0 = mf(by, cy, dy, ey, ay) + svy;
 
     // Combined slip: weighting functions G_xa and G_yk.
-    let bxa = p.rBx1 * (p.rBx2 * kappa).atan().cos();
-    let gxa = weight(bxa, p.rCx1, p.rEx1 + p.rEx2 * dfz, alpha, 0.0);
-    let byk = p.rBy1 * (p.rBy2 * (alpha - p.rBy3)).atan().cos();
+    // cos(atan(x)) = 1 / sqrt(1 + x^2); with no alpha shift (rHx1 = 0) the denominator of
+    // G_xa is cos(0) = 1.
+    let cos_atan = |x: f64| 1.0 / (1.0 + x * x).sqrt();
+    let bxa = p.rBx1 * cos_atan(p.rBx2 * kappa);
+    let gxa = weight_num(bxa, p.rCx1, p.rEx1 + p.rEx2 * dfz, alpha);
+    let byk = p.rBy1 * cos_atan(p.rBy2 * (alpha - p.rBy3));
     let shyk = p.rHy1 + p.rHy2 * dfz;
-    let gyk = weight(byk, p.rCy1, p.rEy1 + p.rEy2 * dfz, kappa + shyk, shyk);
+    let eyk = p.rEy1 + p.rEy2 * dfz;
+    let gyk = weight_num(byk, p.rCy1, eyk, kappa + shyk) / weight_num(byk, p.rCy1, eyk, shyk);
 
     TireForces { fx: gxa * fx0, fy: gyk * fy0 }
 }
@@ -77,7 +82,9 @@ pub fn combined(p: &Params, kappa: f64, tan_alpha: f64, fz: f64) -> TireForces {
 /// PAC2002 sign convention): K_ya of the pure-slip formula.
 pub fn cornering_stiffness(p: &Params, fz: f64) -> f64 {
     let fz0 = p.FNOMIN * p.LFZO;
-    p.pKy1 * fz0 * (2.0 * (fz / (p.pKy2 * fz0)).atan()).sin()
+    // pKy1 Fz0 sin(2 atan(x)) with x = Fz / (pKy2 Fz0), and sin(2 atan x) = 2x / (1 + x^2).
+    let x = fz / (p.pKy2 * fz0);
+    p.pKy1 * fz0 * 2.0 * x / (1.0 + x * x)
 }
 
 /// Longitudinal slip stiffness dFx/dkappa at zero slip for load `fz` [N].
