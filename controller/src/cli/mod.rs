@@ -3,6 +3,7 @@
 //! To add a subcommand: a file `cli/<name>.rs` with its `clap::Args` struct and a
 //! `run` function, a variant in [`Command`], and one arm in [`run`].
 
+pub mod characterize;
 pub mod fmu;
 pub mod plot;
 
@@ -28,6 +29,8 @@ pub struct Cli {
 pub enum Command {
     /// Inspect and run FMI 2.0 Co-Simulation FMUs.
     Fmu(fmu::FmuArgs),
+    /// Characterise the plant FMU as the thesis does and write the vehicle limits.
+    Characterize(characterize::CharacterizeArgs),
     /// Draw the standard figure of a time-series CSV as SVG.
     Plot(plot::PlotArgs),
 }
@@ -59,5 +62,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Fmu(args) => fmu::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Characterize(args) => characterize::run(args),
     }
 }

@@ -11,11 +11,17 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Dashed line (bounds, references).
     pub dashed: bool,
+    /// Draw the points as markers instead of a line (measured data).
+    pub markers: bool,
 }
 
 impl Series {
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y, dashed: false }
+        Self { label: label.into(), x, y, dashed: false, markers: false }
+    }
+    pub fn markers(mut self) -> Self {
+        self.markers = true;
+        self
     }
     pub fn dashed(mut self) -> Self {
         self.dashed = true;
@@ -135,6 +141,15 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
     }
     for (k, s) in panel.series.iter().enumerate() {
         let color = COLORS[k % COLORS.len()];
+        if s.markers {
+            let stride = (s.x.len() / 3000).max(1);
+            for i in (0..s.x.len()).step_by(stride) {
+                if s.x[i].is_finite() && s.y[i].is_finite() {
+                    let _ = writeln!(out, r#"<circle cx="{:.1}" cy="{:.1}" r="1.8" fill="{color}" fill-opacity="0.6"/>"#, px(s.x[i]), py(s.y[i]));
+                }
+            }
+            continue;
+        }
         let mut d = String::with_capacity(s.x.len() * 14);
         let mut pen_up = true;
         // Thin long series to at most ~4000 points per line.
@@ -157,7 +172,7 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
         for (k, s) in panel.series.iter().enumerate() {
             let color = COLORS[k % COLORS.len()];
             let (lx, ly) = (ox + ml + pw - 150.0, oy + mt + 14.0 + 15.0 * k as f64);
-            let dash = if s.dashed { r#" stroke-dasharray="6,4""# } else { "" };
+            let dash = if s.dashed { r#" stroke-dasharray="6,4""# } else if s.markers { r#" stroke-dasharray="1,3" stroke-linecap="round""# } else { "" };
             let _ = writeln!(out, r##"<rect x="{:.1}" y="{:.1}" width="146" height="15" fill="#fff" fill-opacity="0.8"/><line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{color}" stroke-width="2"{dash}/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"##, lx - 4.0, ly - 10.0, lx, lx + 18.0, lx + 24.0, ly + 4.0, esc(&s.label));
         }
     }

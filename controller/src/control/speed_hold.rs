@@ -1,0 +1,75 @@
+//! Speed hold: a PI controller with saturation and anti-windup (conditional integration),
+//! in two output forms: a total wheel torque (torque mode, Ch. 3 and 5: "the plant must
+//! hold the speed") and a command in [-1, 1] split into throttle / brake (Ch. 6-7).
+
+/// PI speed controller.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedHold {
+    /// Proportional gain [output per m/s].
+    pub kp: f64,
+    /// Integral gain [output per m].
+    pub ki: f64,
+    /// Output limits.
+    pub min: f64,
+    pub max: f64,
+    /// Feed-forward added to the output (resistance at the set speed).
+    pub feed_forward: f64,
+    integral: f64,
+}
+
+impl SpeedHold {
+    /// Wheel-torque speed hold for the 2689 kg truck (torque mode): 2 s time constant,
+    /// M_t R_t / 2 s ~ 740 N m per m/s, integral over 4 s, limits of the traction (about
+    /// 0.8 g) and of full braking.
+    pub fn torque_mode(set_speed: f64) -> Self {
+        // Resistance at the set speed: drag 0.5 rho C_d A U^2 (C_d A 2.52 m^2) and rolling
+        // resistance 0.015 M g, times the tire radius 0.55 m.
+        let resistance = (0.5 * 1.225 * 2.52 * set_speed * set_speed + 0.015 * 2689.0 * 9.81) * 0.55;
+        Self { kp: 3000.0, ki: 750.0, min: -16_000.0, max: 12_000.0, feed_forward: resistance, integral: 0.0 }
+    }
+
+    /// Throttle/brake speed hold (powertrain mode): output in [-1, 1].
+    pub fn pedal_mode() -> Self {
+        Self { kp: 0.5, ki: 0.1, min: -1.0, max: 1.0, feed_forward: 0.0, integral: 0.0 }
+    }
+
+    /// The command for speed error `set - measured` over a sample of `dt` seconds.
+    pub fn update(&mut self, set: f64, measured: f64, dt: f64) -> f64 {
+        let e = set - measured;
+        let unsat = self.feed_forward + self.kp * e + self.ki * self.integral;
+        // Conditional integration: do not wind up into a saturated output.
+        if !((unsat >= self.max && e > 0.0) || (unsat <= self.min && e < 0.0)) {
+            self.integral += e * dt;
+        }
+        (self.feed_forward + self.kp * e + self.ki * self.integral).clamp(self.min, self.max)
+    }
+
+    /// Split a [-1, 1] pedal command into (throttle, brake).
+    pub fn pedals(command: f64) -> (f64, f64) {
+        (command.clamp(0.0, 1.0), (-command).clamp(0.0, 1.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn holds_a_first_order_plant_and_does_not_wind_up() {
+        // M dU/dt = tau / R - resistance.
+        let (m, r) = (2689.0, 0.55);
+        let mut c = SpeedHold::torque_mode(20.0);
+        let mut u = 18.0;
+        for _ in 0..4000 {
+            let tau = c.update(20.0, u, 0.01);
+            u += 0.01 * (tau / r - (0.5 * 1.225 * 2.52 * u * u + 0.015 * m * 9.81)) / m;
+        }
+        assert!((u - 20.0).abs() < 1e-3, "{u}");
+        let mut sat = SpeedHold::torque_mode(20.0);
+        for _ in 0..1000 {
+            sat.update(40.0, 0.0, 0.01);
+        }
+        assert!(sat.integral < 5.0, "wound up: {}", sat.integral);
+        assert_eq!(SpeedHold::pedals(-0.4), (0.0, 0.4));
+    }
+}

@@ -1,0 +1,3 @@
+//! Simulation with the plant FMU: the typed plant interface ([`plant`]).
+
+pub mod plant;
