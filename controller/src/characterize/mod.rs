@@ -392,10 +392,15 @@ pub fn write_outputs(ch: &Characterization, dir: &std::path::Path) -> Result<Vec
         s.push_str(&format!("{u},{t},{}\n", u * t));
     }
     put("prediction_limits.csv", s)?;
+    let mut pngs = Vec::new();
     for (name, svg) in figures::all(ch) {
+        let png = dir.join(name.replace(".svg", ".png"));
+        crate::report::png::write_png(&svg, &png)?;
         put(&name, svg)?;
+        pngs.push(png);
     }
     put("report.md", format!("# Plant characterisation\n\n`{}`\n\n{}", ch.limits.source.command, checks_markdown(&ch.checks)))?;
     put("checks.json", serde_json::to_string_pretty(&ch.checks)?)?;
+    written.extend(pngs);
     Ok(written)
 }

@@ -1,5 +1,5 @@
 //! `agv plot`: the standard figure (trajectory, speed, steering, accelerations, yaw rate,
-//! tire loads) of a time-series CSV such as `agv fmu simulate` writes, as SVG.
+//! tire loads) of a time-series CSV such as `agv fmu simulate` writes, as SVG and PNG.
 
 use crate::report::timeseries::{plant_figure, Table};
 use anyhow::{Context, Result};
@@ -11,7 +11,8 @@ use std::path::PathBuf;
 pub struct PlotArgs {
     /// Time-series CSV with a `time [s]` column and header cells `name [unit]`.
     pub csv: PathBuf,
-    /// Output SVG file [default: the CSV's path with the extension .svg].
+    /// Output SVG file [default: the CSV's path with the extension .svg]; a PNG copy is
+    /// written next to it.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// A second CSV (for example the input signal given to `agv fmu simulate --input`) whose
@@ -32,7 +33,10 @@ pub fn run(args: PlotArgs) -> Result<()> {
     let title = args.title.unwrap_or_else(|| args.csv.display().to_string());
     let svg = plant_figure(&table, &title).with_context(|| format!("cannot plot {}", args.csv.display()))?;
     let out = args.output.unwrap_or_else(|| args.csv.with_extension("svg"));
-    std::fs::write(&out, svg).with_context(|| format!("cannot write {}", out.display()))?;
+    std::fs::write(&out, &svg).with_context(|| format!("cannot write {}", out.display()))?;
+    let png = out.with_extension("png");
+    crate::report::png::write_png(&svg, &png)?;
     println!("{}", out.display());
+    println!("{}", png.display());
     Ok(())
 }

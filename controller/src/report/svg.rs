@@ -42,7 +42,7 @@ pub struct Panel {
     pub polygons: Vec<Vec<(f64, f64)>>,
 }
 
-const COLORS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const COLORS: [&str; 10] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"];
 
 /// Tick positions covering [lo, hi] with about `n` steps of 1, 2 or 5 times a power of ten.
 pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
