@@ -1,0 +1,81 @@
+//! Ramer-Douglas-Peucker simplification of the obstacle chains of the safe polygon
+//! (Section 4.2, Fig. 4.1); openings and hypothetical openings are left untouched.
+
+use super::geom::{point_segment_distance, P2};
+use super::polygon::{BoundaryPolygon, EdgeKind};
+
+/// Indices of the points of `pts` that RDP keeps with tolerance `tol` (first and last
+/// always kept). Iterative, so long chains cannot overflow the stack.
+pub fn rdp_indices(pts: &[P2], tol: f64) -> Vec<usize> {
+    let n = pts.len();
+    if n <= 2 {
+        return (0..n).collect();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut stack = vec![(0usize, n - 1)];
+    while let Some((a, b)) = stack.pop() {
+        if b <= a + 1 {
+            continue;
+        }
+        let (mut dmax, mut imax) = (-1.0, a);
+        for (i, p) in pts.iter().enumerate().take(b).skip(a + 1) {
+            let d = point_segment_distance(*p, pts[a], pts[b]);
+            if d > dmax {
+                dmax = d;
+                imax = i;
+            }
+        }
+        if dmax > tol {
+            keep[imax] = true;
+            stack.push((a, imax));
+            stack.push((imax, b));
+        }
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// Simplify every maximal run of obstacle edges with RDP (tolerance `tol`, metres).
+pub fn simplify_obstacle_chains(poly: &BoundaryPolygon, tol: f64) -> BoundaryPolygon {
+    let n = poly.len();
+    if n < 4 || !(tol > 0.0) {
+        return poly.clone();
+    }
+    // Start at a vertex that begins a non-obstacle edge, so no chain wraps around.
+    let Some(start) = (0..n).find(|&i| poly.kinds[i] != EdgeKind::Obstacle) else {
+        // A closed obstacle ring (cannot come from a scan): simplify as one chain.
+        let mut ring = poly.vertices.clone();
+        ring.push(poly.vertices[0]);
+        let idx = rdp_indices(&ring, tol);
+        let vertices: Vec<P2> = idx[..idx.len() - 1].iter().map(|&i| ring[i]).collect();
+        let kinds = vec![EdgeKind::Obstacle; vertices.len()];
+        return BoundaryPolygon { vertices, kinds };
+    };
+    let mut vertices = Vec::with_capacity(n);
+    let mut kinds = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        let i = (start + k) % n;
+        if poly.kinds[i] != EdgeKind::Obstacle {
+            vertices.push(poly.vertices[i]);
+            kinds.push(poly.kinds[i]);
+            k += 1;
+            continue;
+        }
+        // Chain of obstacle edges from vertex i.
+        let mut chain = vec![poly.vertices[i]];
+        let mut m = k;
+        while m < n && poly.kinds[(start + m) % n] == EdgeKind::Obstacle {
+            chain.push(poly.vertices[(start + m + 1) % n]);
+            m += 1;
+        }
+        let idx = rdp_indices(&chain, tol);
+        for &c in &idx[..idx.len() - 1] {
+            vertices.push(chain[c]);
+            kinds.push(EdgeKind::Obstacle);
+        }
+        k = m;
+    }
+    BoundaryPolygon { vertices, kinds }
+}
