@@ -1,0 +1,189 @@
+//! Region graph (Section 4.4, Fig. 4.6): the start region SR, the terminal regions TR
+//! (feasible openings at constant speed, every opening at variable speed, feasible
+//! hypothetical openings where there is no opening, Fig. 5.11) and the region sequence
+//! from SR to each TR by Dijkstra's algorithm.
+
+use super::geom::{point_in_polygon, segment_segment_distance, P2};
+use super::reach::{ExtremeTrajectories, Pose};
+use super::region::SafeRegion;
+use serde::{Deserialize, Serialize};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// How terminal regions are chosen (Section 4.4 (b)).
+#[derive(Debug, Clone, PartialEq)]
+pub enum TerminalMode {
+    /// Constant speed: an opening is feasible when it meets the fan of the two extreme
+    /// trajectories (Fig. 4.6).
+    ConstantSpeed(ExtremeTrajectories),
+    /// Variable speed: every opening is a terminal region.
+    VariableSpeed,
+}
+
+/// What the terminal regions were found from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TerminalBasis {
+    /// Regions with a (feasible) opening.
+    Openings,
+    /// No opening anywhere: regions with a feasible hypothetical opening (Fig. 5.11).
+    HypotheticalOpenings,
+    /// No feasible opening and no feasible hypothetical opening: no terminal region.
+    None,
+}
+
+/// A region sequence SR -> ... -> TR.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionSequence {
+    pub terminal: usize,
+    pub regions: Vec<usize>,
+    /// Length of the centroid polyline through the sequence (m), the Dijkstra cost.
+    pub length: f64,
+}
+
+/// Start region, terminal regions and region sequences.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionGraph {
+    /// Start region (the vehicle is on its boundary); `None` when there is no region.
+    pub start_region: Option<usize>,
+    pub terminal_regions: Vec<usize>,
+    pub basis: TerminalBasis,
+    pub sequences: Vec<RegionSequence>,
+}
+
+impl RegionGraph {
+    pub fn empty() -> Self {
+        Self { start_region: None, terminal_regions: Vec::new(), basis: TerminalBasis::None, sequences: Vec::new() }
+    }
+}
+
+/// The start region: the region whose boundary holds the vehicle, preferring the one the
+/// heading points into; otherwise the nearest region.
+pub fn start_region(sr: &SafeRegion, pose: Pose) -> Option<usize> {
+    let o = pose.position();
+    let ahead = o.add(P2::polar(pose.psi).scale(1e-3));
+    let mut best: Option<(f64, f64, usize)> = None;
+    for r in &sr.regions {
+        let d = r.violation(o).max(0.0);
+        let d_ahead = r.violation(ahead).max(0.0);
+        let key = (d, d_ahead, r.index);
+        let better = match best {
+            None => true,
+            Some((bd, ba, _)) => d < bd - 1e-9 || ((d - bd).abs() <= 1e-9 && d_ahead < ba),
+        };
+        if better {
+            best = Some(key);
+        }
+    }
+    best.map(|b| b.2)
+}
+
+fn segment_meets_polygon(a: P2, b: P2, poly: &[P2]) -> bool {
+    if poly.len() < 3 {
+        return false;
+    }
+    if point_in_polygon(a, poly) || point_in_polygon(b, poly) {
+        return true;
+    }
+    (0..poly.len()).any(|i| segment_segment_distance(a, b, poly[i], poly[(i + 1) % poly.len()]) <= 0.0)
+}
+
+/// Terminal regions and what they were based on.
+pub fn terminal_regions(sr: &SafeRegion, pose: Pose, mode: &TerminalMode) -> (Vec<usize>, TerminalBasis) {
+    let fan = match mode {
+        TerminalMode::ConstantSpeed(t) => Some(t.fan(pose)),
+        TerminalMode::VariableSpeed => None,
+    };
+    let feasible = |r: usize, rows: &[usize]| -> bool {
+        let reg = &sr.regions[r];
+        match &fan {
+            None => !rows.is_empty(),
+            Some(f) => rows.iter().any(|&j| {
+                let h = &reg.halfplanes[j];
+                segment_meets_polygon(h.start, h.end, f)
+            }),
+        }
+    };
+    let any_opening = sr.regions.iter().any(|r| !r.openings.is_empty());
+    if any_opening {
+        let t: Vec<usize> = sr.regions.iter().filter(|r| feasible(r.index, &r.openings)).map(|r| r.index).collect();
+        if !t.is_empty() {
+            return (t, TerminalBasis::Openings);
+        }
+        return (t, TerminalBasis::None);
+    }
+    let t: Vec<usize> =
+        sr.regions.iter().filter(|r| feasible(r.index, &r.hypothetical_openings)).map(|r| r.index).collect();
+    if t.is_empty() {
+        (t, TerminalBasis::None)
+    } else {
+        (t, TerminalBasis::HypotheticalOpenings)
+    }
+}
+
+#[derive(PartialEq)]
+struct Item(f64, usize);
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Item {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// Dijkstra over the adjacency matrix with centroid-to-centroid distances as weights.
+/// Returns (distance, predecessor) per region.
+pub fn dijkstra(sr: &SafeRegion, source: usize) -> (Vec<f64>, Vec<Option<usize>>) {
+    let n = sr.len();
+    let c: Vec<P2> = sr.regions.iter().map(|r| r.centroid()).collect();
+    let mut dist = vec![f64::INFINITY; n];
+    let mut prev = vec![None; n];
+    if source >= n {
+        return (dist, prev);
+    }
+    dist[source] = 0.0;
+    let mut heap = BinaryHeap::new();
+    heap.push(Item(0.0, source));
+    while let Some(Item(d, u)) = heap.pop() {
+        if d > dist[u] {
+            continue;
+        }
+        for v in sr.neighbours(u) {
+            let nd = d + c[u].dist(c[v]);
+            if nd < dist[v] {
+                dist[v] = nd;
+                prev[v] = Some(u);
+                heap.push(Item(nd, v));
+            }
+        }
+    }
+    (dist, prev)
+}
+
+/// Build the region graph: SR, TRs and the Dijkstra sequence to each reachable TR.
+pub fn region_graph(sr: &SafeRegion, pose: Pose, mode: &TerminalMode) -> RegionGraph {
+    let Some(start) = start_region(sr, pose) else {
+        return RegionGraph::empty();
+    };
+    let (terminals, basis) = terminal_regions(sr, pose, mode);
+    let (dist, prev) = dijkstra(sr, start);
+    let mut sequences = Vec::new();
+    for &t in &terminals {
+        if !dist[t].is_finite() {
+            continue;
+        }
+        let mut path = vec![t];
+        let mut cur = t;
+        while let Some(p) = prev[cur] {
+            path.push(p);
+            cur = p;
+        }
+        path.reverse();
+        sequences.push(RegionSequence { terminal: t, regions: path, length: dist[t] });
+    }
+    RegionGraph { start_region: Some(start), terminal_regions: terminals, basis, sequences }
+}

@@ -1,0 +1,221 @@
+//! Optimal convex partition without Steiner points (Section 4.4, ref. [104]): the
+//! minimum number of convex pieces whose edges are polygon edges or diagonals.
+//!
+//! Dynamic programme over diagonals in the style of Keil (1985) / Keil & Snoeyink:
+//! W(i, j) is the optimum for the sub-polygon v_i..v_j closed by the chord (i, j); the
+//! piece that owns the chord is a convex chain i = q_0 < q_1 < ... < q_m = j, so
+//! W(i, j) = 1 + min sum W(q_t, q_t+1) over convex chains (W of a polygon edge is 0).
+//! Only diagonals with a reflex end point are used: a diagonal joining two convex
+//! vertices can always be removed from a partition (the merged piece stays convex),
+//! so the optimum is unchanged and the search shrinks from O(n^2) to O(r n) chords.
+
+use crate::perception::geom::{orient, point_segment_distance, segments_cross_properly, turn_sin, P2};
+
+/// Convexity tolerance on the sine of a turn angle.
+pub const TURN_TOL: f64 = 1e-9;
+/// Largest polygon the exact programme is run on; larger ones fall back to polar.
+pub const MAX_VERTICES: usize = 400;
+
+const INF: u32 = u32::MAX / 4;
+
+struct Diagonals {
+    n: usize,
+    valid: Vec<bool>,
+}
+
+impl Diagonals {
+    fn ok(&self, i: usize, j: usize) -> bool {
+        self.valid[i * self.n + j]
+    }
+}
+
+fn is_reflex(p: &[P2], i: usize) -> bool {
+    let n = p.len();
+    turn_sin(p[(i + n - 1) % n], p[i], p[(i + 1) % n]) < -TURN_TOL
+}
+
+/// Is `q` strictly inside the interior cone of vertex i (counter-clockwise polygon)?
+fn in_cone(p: &[P2], i: usize, q: P2) -> bool {
+    let n = p.len();
+    let a = p[(i + n - 1) % n];
+    let v = p[i];
+    let b = p[(i + 1) % n];
+    let scale = |x: P2, y: P2| (x.dist(y) * v.dist(q)).max(1e-300);
+    let l = orient(a, v, q) / scale(a, v) > TURN_TOL;
+    let r = orient(v, b, q) / scale(v, b) > TURN_TOL;
+    if is_reflex(p, i) {
+        l || r
+    } else {
+        l && r
+    }
+}
+
+fn diagonals(p: &[P2], reflex: &[bool]) -> Diagonals {
+    let n = p.len();
+    let mut valid = vec![false; n * n];
+    for i in 0..n {
+        for j in (i + 2)..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            if !(reflex[i] || reflex[j]) {
+                continue;
+            }
+            if !in_cone(p, i, p[j]) || !in_cone(p, j, p[i]) {
+                continue;
+            }
+            let len = p[i].dist(p[j]);
+            let mut ok = true;
+            for k in 0..n {
+                let k1 = (k + 1) % n;
+                if k != i && k != j && point_segment_distance(p[k], p[i], p[j]) <= 1e-9 * len.max(1.0) {
+                    ok = false;
+                    break;
+                }
+                if k == i || k == j || k1 == i || k1 == j {
+                    continue;
+                }
+                if segments_cross_properly(p[i], p[j], p[k], p[k1], 0.0) {
+                    ok = false;
+                    break;
+                }
+            }
+            if ok {
+                valid[i * n + j] = true;
+                valid[j * n + i] = true;
+            }
+        }
+    }
+    Diagonals { n, valid }
+}
+
+/// Minimum convex partition of a simple counter-clockwise polygon. Returns the pieces as
+/// lists of vertex indices (counter-clockwise), or `None` for fewer than 3 vertices or
+/// more than [`MAX_VERTICES`].
+pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
+    let n = p.len();
+    if !(3..=MAX_VERTICES).contains(&n) {
+        return None;
+    }
+    let reflex: Vec<bool> = (0..n).map(|i| is_reflex(p, i)).collect();
+    if !reflex.iter().any(|&r| r) {
+        return Some(vec![(0..n).collect()]);
+    }
+    let dg = diagonals(p, &reflex);
+    let chord = |i: usize, j: usize| j == i + 1 || dg.ok(i, j);
+    // Successors of b among chords (b, c), c > b.
+    let succ: Vec<Vec<usize>> = (0..n).map(|b| ((b + 1)..n).filter(|&c| chord(b, c)).collect()).collect();
+    let mut w = vec![INF; n * n];
+    let mut chain_of: Vec<Vec<u16>> = vec![Vec::new(); n * n];
+    for i in 0..n - 1 {
+        w[i * n + i + 1] = 0;
+    }
+    // Work arrays for the chain programme of one chord, indexed by (a, b) local to i.
+    let mut d = vec![INF; n * n];
+    let mut par = vec![u16::MAX; n * n];
+    for gap in 2..n {
+        for i in 0..(n - gap) {
+            let j = i + gap;
+            let root = i == 0 && j == n - 1;
+            if !root && !dg.ok(i, j) {
+                continue;
+            }
+            let m = gap + 1; // local vertices i..=j
+            for x in d.iter_mut().take(m * m) {
+                *x = INF;
+            }
+            let (vi, vj) = (p[i], p[j]);
+            for &b in &succ[i] {
+                if b >= j {
+                    break;
+                }
+                if turn_sin(vj, vi, p[b]) >= -TURN_TOL {
+                    let cost = w[i * n + b];
+                    let s = b - i; // state (a = i, b)
+                    if cost < d[s] {
+                        d[s] = cost;
+                        par[s] = u16::MAX;
+                    }
+                }
+            }
+            let mut best = INF;
+            let mut best_a = usize::MAX;
+            for b in (i + 1)..j {
+                let vb = p[b];
+                for a in i..b {
+                    let s = (b - i) + (a - i) * m;
+                    let cur = d[s];
+                    if cur >= INF {
+                        continue;
+                    }
+                    let va = p[a];
+                    for &c in &succ[b] {
+                        if c > j {
+                            break;
+                        }
+                        if turn_sin(va, vb, p[c]) < -TURN_TOL {
+                            continue;
+                        }
+                        if c == j {
+                            if turn_sin(vb, vj, vi) >= -TURN_TOL {
+                                let tot = cur + w[b * n + j];
+                                if tot < best {
+                                    best = tot;
+                                    best_a = b;
+                                    // remember the predecessor of b in a dedicated slot
+                                    par[(j - i) + (b - i) * m] = a as u16;
+                                }
+                            }
+                            continue;
+                        }
+                        let tot = cur + w[b * n + c];
+                        let t = (c - i) + (b - i) * m;
+                        if tot < d[t] {
+                            d[t] = tot;
+                            par[t] = a as u16;
+                        }
+                    }
+                }
+            }
+            if best >= INF {
+                continue;
+            }
+            w[i * n + j] = best + 1;
+            // Recover the chain i .. best_a, j.
+            let mut chain = vec![j as u16];
+            let (mut a, mut b) = (par[(j - i) + (best_a - i) * m] as usize, best_a);
+            chain.push(b as u16);
+            while b != i {
+                let s = (b - i) + (a - i) * m;
+                let pa = par[s];
+                chain.push(a as u16);
+                b = a;
+                if pa == u16::MAX {
+                    break;
+                }
+                a = pa as usize;
+            }
+            chain.reverse();
+            chain_of[i * n + j] = chain;
+        }
+    }
+    if w[n - 1] >= INF {
+        return None;
+    }
+    let mut pieces = Vec::new();
+    let mut stack = vec![(0usize, n - 1)];
+    while let Some((i, j)) = stack.pop() {
+        let chain = &chain_of[i * n + j];
+        if chain.len() < 3 {
+            return None;
+        }
+        let piece: Vec<usize> = chain.iter().map(|&x| x as usize).collect();
+        for t in 0..piece.len() - 1 {
+            if piece[t + 1] > piece[t] + 1 {
+                stack.push((piece[t], piece[t + 1]));
+            }
+        }
+        pieces.push(piece);
+    }
+    Some(pieces)
+}
