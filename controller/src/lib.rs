@@ -1,1 +1,5 @@
-//! agv
+//! agv: NLMPC obstacle avoidance at the dynamic limits (controller side).
+
+pub mod cli;
+pub mod perception;
+pub mod scenario;

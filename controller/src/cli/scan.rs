@@ -1,0 +1,189 @@
+//! `agv scan`: one simulated LIDAR scan of a scenario at a pose, the perception pipeline,
+//! and its SVG picture and JSON record.
+
+use crate::perception::{self, PartitionKind, Perception, Pose, SpeedMode};
+use crate::scenario::Scenario;
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Args)]
+pub struct ScanArgs {
+    /// Built-in scenario name (see `agv scenarios`) or path to a scenario TOML file.
+    #[arg(long)]
+    pub scenario: String,
+    /// LIDAR pose "x,y,psi": position (m, inertial) of the LIDAR (front centre) and
+    /// heading psi in DEGREES from +x counter-clockwise. Default: the scenario start.
+    #[arg(long, allow_hyphen_values = true)]
+    pub pose: Option<String>,
+    /// Speed (m/s) for the extreme trajectories; default: the scenario start speed.
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Override the partition: convex or polar.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Override the speed mode for the terminal regions: constant or variable.
+    #[arg(long)]
+    pub speed_mode: Option<String>,
+    /// Override the safety margin l_SM (m).
+    #[arg(long)]
+    pub margin: Option<f64>,
+    /// Override the LIDAR noise seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write an SVG picture here.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Write the JSON record here ("-" for standard output).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Title of the SVG (default: scenario name and pose).
+    #[arg(long)]
+    pub title: Option<String>,
+}
+
+/// Parse "x,y,psi_deg" (psi optional, default 90 deg... of the scenario start).
+pub fn parse_pose(s: &str, default_psi_deg: f64) -> Result<Pose> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if !(2..=3).contains(&parts.len()) {
+        bail!("--pose wants x,y[,psi_deg], got `{s}`");
+    }
+    let num = |t: &str, what: &str| -> Result<f64> {
+        let v: f64 = t.parse().with_context(|| format!("--pose: {what} `{t}` is not a number"))?;
+        if !v.is_finite() {
+            bail!("--pose: {what} must be finite");
+        }
+        Ok(v)
+    };
+    let x = num(parts[0], "x")?;
+    let y = num(parts[1], "y")?;
+    let psi = if parts.len() == 3 { num(parts[2], "psi")? } else { default_psi_deg };
+    Ok(Pose::new(x, y, psi.to_radians()))
+}
+
+fn pts(v: &[perception::P2]) -> Vec<[f64; 2]> {
+    v.iter().map(|p| p.to_array()).collect()
+}
+
+/// The JSON record of a perception step (inertial coordinates).
+pub fn to_json(sc: &Scenario, p: &Perception) -> serde_json::Value {
+    let regions: Vec<serde_json::Value> = p
+        .safe_region
+        .regions
+        .iter()
+        .map(|r| {
+            json!({
+                "index": r.index,
+                "kind": format!("{:?}", r.kind),
+                "vertices": pts(&r.vertices),
+                "halfplanes": r.halfplanes.iter().map(|h| [h.a, h.b, h.c]).collect::<Vec<_>>(),
+                "edge_kinds": r.halfplanes.iter().map(|h| format!("{:?}", h.edge)).collect::<Vec<_>>(),
+                "hypothetical_openings": r.hypothetical_openings,
+                "openings": r.openings,
+                "annular": r.annular,
+                "centroid": r.centroid().to_array(),
+                "area": r.area(),
+            })
+        })
+        .collect();
+    let trajectories = match &p.terminal_mode {
+        perception::TerminalMode::ConstantSpeed(t) => json!({"left": pts(&t.left), "right": pts(&t.right)}),
+        perception::TerminalMode::VariableSpeed => serde_json::Value::Null,
+    };
+    json!({
+        "scenario": sc.name,
+        "pose": {"x": p.pose.x, "y": p.pose.y, "psi_deg": p.pose.psi.to_degrees()},
+        "obstacles": sc.obstacle_polygons().iter().map(|o| pts(o)).collect::<Vec<_>>(),
+        "lidar": {"range": p.scan.range, "rays": p.scan.len(), "noise": p.scan.noise,
+                  "ranges": p.scan.ranges, "hit": p.scan.hit},
+        "margin": p.safety_margin,
+        "simplify_tolerance": p.tolerance,
+        "safe_polygon": pts(&p.simplified.vertices),
+        "safe_polygon_edge_kinds": p.simplified.kinds.iter().map(|k| format!("{k:?}")).collect::<Vec<_>>(),
+        "raw_safe_polygon": pts(&p.safe_polygon.vertices),
+        "margin_polygon": pts(&p.margin_polygon.vertices),
+        "margin_polygon_edge_kinds": p.margin_polygon.kinds.iter().map(|k| format!("{k:?}")).collect::<Vec<_>>(),
+        "start_gap": p.start_gap,
+        "partition": p.safe_region.partition.as_str(),
+        "fell_back": p.fell_back,
+        "regions": regions,
+        "adjacency": p.safe_region.adjacency,
+        "start_region": p.graph.start_region,
+        "terminal_regions": p.graph.terminal_regions,
+        "terminal_basis": p.graph.basis,
+        "sequences": p.graph.sequences.iter().map(|s| s.regions.clone()).collect::<Vec<_>>(),
+        "sequence_lengths": p.graph.sequences.iter().map(|s| s.length).collect::<Vec<_>>(),
+        "extreme_trajectories": trajectories,
+    })
+}
+
+pub fn run(args: &ScanArgs) -> Result<()> {
+    let mut sc = Scenario::load(&args.scenario)?;
+    if let Some(m) = args.margin {
+        if !(m.is_finite() && m >= 0.0) {
+            bail!("--margin must be >= 0 m");
+        }
+        sc.params.safety_margin = m;
+    }
+    if let Some(seed) = args.seed {
+        sc.lidar.seed = seed;
+    }
+    if let Some(pk) = &args.partition {
+        sc.params.partition = match pk.as_str() {
+            "convex" => PartitionKind::Convex,
+            "polar" => PartitionKind::Polar,
+            other => bail!("--partition must be convex or polar, got `{other}`"),
+        };
+    }
+    if let Some(sm) = &args.speed_mode {
+        sc.params.speed_mode = match sm.as_str() {
+            "constant" => SpeedMode::Constant,
+            "variable" => SpeedMode::Variable,
+            other => bail!("--speed-mode must be constant or variable, got `{other}`"),
+        };
+    }
+    let pose = match &args.pose {
+        Some(s) => parse_pose(s, sc.start.psi_deg)?,
+        None => sc.start_pose(),
+    };
+    let speed = args.speed.unwrap_or(sc.start.speed);
+    if !(speed.is_finite() && speed > 0.0) {
+        bail!("--speed must be > 0 m/s");
+    }
+    let field = sc.field();
+    let p = perception::perceive(&field, pose, speed, &sc.lidar_config(), &sc.perception_params());
+    println!(
+        "{}: pose ({:.2}, {:.2}, {:.1} deg), {} rays, {} partition: {} regions, start region {}, terminal regions {:?} ({:?}), {} sequence(s)",
+        sc.name,
+        pose.x,
+        pose.y,
+        pose.psi.to_degrees(),
+        p.scan.len(),
+        p.safe_region.partition.as_str(),
+        p.safe_region.len(),
+        p.graph.start_region.map(|s| s.to_string()).unwrap_or_else(|| "none".into()),
+        p.graph.terminal_regions,
+        p.graph.basis,
+        p.graph.sequences.len()
+    );
+    for s in &p.graph.sequences {
+        println!("  sequence to {}: {:?} ({:.1} m)", s.terminal, s.regions, s.length);
+    }
+    if let Some(path) = &args.svg {
+        let title = args.title.clone().unwrap_or_else(|| {
+            format!("{} at ({:.1}, {:.1}, {:.0} deg)", sc.name, pose.x, pose.y, pose.psi.to_degrees())
+        });
+        let svg = perception::svg::render(&p, &field.polygons, &title, &Default::default());
+        std::fs::write(path, svg).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&to_json(&sc, &p))?;
+        if path.as_os_str() == "-" {
+            println!("{text}");
+        } else {
+            std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,317 @@
+//! Scenarios: obstacle maps of static polygons with start pose and speed, target, LIDAR
+//! settings and algorithm parameters, read from TOML; the thesis's test cases ship
+//! built in (`controller/scenarios/*.toml`).
+//!
+//! Schema (angles in degrees at this edge, SI otherwise):
+//!
+//! ```toml
+//! name = "my-field"              # required
+//! description = "..."            # optional
+//! note = "how the geometry was derived"   # optional
+//!
+//! [start]                        # required: LIDAR (front centre) pose and speed
+//! x = 0.0
+//! y = 0.0
+//! psi_deg = 90.0                 # heading, from +x counter-clockwise
+//! speed = 20.0                   # m/s
+//!
+//! [target]                       # required
+//! x = 0.0
+//! y = 300.0
+//! psi_deg = 90.0                 # optional final heading
+//!
+//! [lidar]                        # optional, defaults shown
+//! range = 100.0                  # R_LIDAR, m
+//! resolution_deg = 1.0           # epsilon
+//! noise = 0.1                    # uniform +/- m
+//! seed = 1
+//!
+//! [params]                       # optional, defaults shown
+//! safety_margin = 3.0            # l_SM, m (Table 5.2)
+//! simplify_tolerance = 0.2       # RDP, m; default max(2 * noise, 0.02)
+//! chain_break = 1.0              # range jump that splits obstacle chains, m
+//! max_incidence_deg = 80.0       # grazing surfaces still followed as one chain
+//! partition = "convex"           # or "polar"
+//! speed_mode = "constant"        # or "variable" (terminal regions)
+//! reach_model = "two_dof"        # or "kinematic" (extreme trajectories)
+//! delta_max_deg = 3.18           # steering limit; default Table 5.2 at the speed
+//! wheelbase = 3.30               # m
+//! horizon_factor = 1.2           # fan length / R_LIDAR
+//!
+//! [[obstacles]]                  # any number; each one of:
+//! polygon = [[0.0, 50.0], [10.0, 50.0], [5.0, 60.0]]
+//! [[obstacles]]
+//! rect = [-5.0, 80.0, 5.0, 90.0] # x_min, y_min, x_max, y_max
+//! [[obstacles]]
+//! center = [30.0, 120.0]         # rotated rectangle
+//! size = [10.0, 4.0]
+//! angle_deg = 30.0
+//! ```
+
+use crate::perception::{
+    ChainBreak, LidarConfig, ObstacleField, PartitionKind, PerceptionParams, Pose, ReachModel, SpeedMode, P2,
+};
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Start state: LIDAR pose and speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Start {
+    pub x: f64,
+    pub y: f64,
+    pub psi_deg: f64,
+    pub speed: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    pub x: f64,
+    pub y: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub psi_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LidarSettings {
+    pub range: f64,
+    pub resolution_deg: f64,
+    pub noise: f64,
+    pub seed: u64,
+}
+
+impl Default for LidarSettings {
+    fn default() -> Self {
+        Self { range: 100.0, resolution_deg: 1.0, noise: 0.1, seed: 1 }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    pub safety_margin: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simplify_tolerance: Option<f64>,
+    pub chain_break: f64,
+    pub max_incidence_deg: f64,
+    pub partition: PartitionKind,
+    pub speed_mode: SpeedMode,
+    pub reach_model: ReachModel,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_max_deg: Option<f64>,
+    pub wheelbase: f64,
+    pub horizon_factor: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        let p = PerceptionParams::default();
+        Self {
+            safety_margin: p.safety_margin,
+            simplify_tolerance: None,
+            chain_break: p.chain_break.distance,
+            max_incidence_deg: p.chain_break.max_incidence.to_degrees(),
+            partition: p.partition,
+            speed_mode: p.speed_mode,
+            reach_model: p.reach_model,
+            delta_max_deg: None,
+            wheelbase: p.wheelbase,
+            horizon_factor: p.horizon_factor,
+        }
+    }
+}
+
+/// One obstacle: exactly one of `polygon`, `rect`, or `center` + `size` (+ `angle_deg`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<[f64; 2]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rect: Option<[f64; 4]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle_deg: Option<f64>,
+}
+
+impl Obstacle {
+    /// The obstacle as a closed polygon (inertial, metres).
+    pub fn to_polygon(&self) -> Result<Vec<P2>> {
+        match (&self.polygon, &self.rect, &self.center) {
+            (Some(p), None, None) => {
+                if p.len() < 3 {
+                    bail!("a polygon needs at least 3 vertices, got {}", p.len());
+                }
+                Ok(p.iter().map(|&a| P2::from(a)).collect())
+            }
+            (None, Some(r), None) => {
+                let [x0, y0, x1, y1] = *r;
+                if !(x1 > x0 && y1 > y0) {
+                    bail!("rect = [x_min, y_min, x_max, y_max] needs x_max > x_min and y_max > y_min, got {r:?}");
+                }
+                Ok(vec![P2::new(x0, y0), P2::new(x1, y0), P2::new(x1, y1), P2::new(x0, y1)])
+            }
+            (None, None, Some(c)) => {
+                let Some([w, h]) = self.size else { bail!("`center` needs `size = [w, h]`") };
+                if !(w > 0.0 && h > 0.0) {
+                    bail!("size must be positive, got [{w}, {h}]");
+                }
+                let a = self.angle_deg.unwrap_or(0.0).to_radians();
+                let (ca, sa) = (a.cos(), a.sin());
+                Ok([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                    .iter()
+                    .map(|&(u, v)| {
+                        let (dx, dy) = (0.5 * w * u, 0.5 * h * v);
+                        P2::new(c[0] + ca * dx - sa * dy, c[1] + sa * dx + ca * dy)
+                    })
+                    .collect())
+            }
+            _ => bail!("an obstacle needs exactly one of `polygon`, `rect`, or `center` + `size`"),
+        }
+    }
+}
+
+/// A scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub note: String,
+    pub start: Start,
+    pub target: Target,
+    #[serde(default)]
+    pub lidar: LidarSettings,
+    #[serde(default)]
+    pub params: Params,
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+}
+
+/// The built-in scenarios: (name, TOML text).
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("ch5-tc1", include_str!("../../scenarios/ch5-tc1.toml")),
+    ("ch5-tc2", include_str!("../../scenarios/ch5-tc2.toml")),
+    ("ch5-tc3", include_str!("../../scenarios/ch5-tc3.toml")),
+    ("map-a", include_str!("../../scenarios/map-a.toml")),
+    ("map-b", include_str!("../../scenarios/map-b.toml")),
+    ("map-c", include_str!("../../scenarios/map-c.toml")),
+    ("ch6-tc1", include_str!("../../scenarios/ch6-tc1.toml")),
+    ("ch6-tc2", include_str!("../../scenarios/ch6-tc2.toml")),
+    ("ch6-tc3", include_str!("../../scenarios/ch6-tc3.toml")),
+    ("ch7", include_str!("../../scenarios/ch7.toml")),
+];
+
+impl Scenario {
+    /// Parse and validate TOML text; `origin` names the source in error messages.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self> {
+        let s: Scenario = toml::from_str(text).with_context(|| format!("{origin}: not a valid scenario file"))?;
+        s.validate().with_context(|| format!("{origin}: invalid scenario"))?;
+        Ok(s)
+    }
+
+    /// A built-in scenario by name, or a TOML file by path.
+    pub fn load(name_or_path: &str) -> Result<Self> {
+        if let Some((n, text)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
+            return Self::from_toml(text, &format!("built-in scenario `{n}`"));
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+            bail!("`{name_or_path}` is neither a built-in scenario ({}) nor an existing file", names.join(", "));
+        }
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// All built-in scenarios, parsed.
+    pub fn builtins() -> Result<Vec<Self>> {
+        BUILTIN.iter().map(|(n, t)| Self::from_toml(t, &format!("built-in scenario `{n}`"))).collect()
+    }
+
+    fn validate(&self) -> Result<()> {
+        let finite = |v: f64, what: &str| -> Result<()> {
+            if !v.is_finite() {
+                bail!("{what} must be finite, got {v}");
+            }
+            Ok(())
+        };
+        finite(self.start.x, "start.x")?;
+        finite(self.start.y, "start.y")?;
+        finite(self.start.psi_deg, "start.psi_deg")?;
+        if !(self.start.speed.is_finite() && self.start.speed >= 0.0) {
+            bail!("start.speed must be >= 0 m/s, got {}", self.start.speed);
+        }
+        finite(self.target.x, "target.x")?;
+        finite(self.target.y, "target.y")?;
+        if !(self.lidar.range.is_finite() && self.lidar.range > 0.0) {
+            bail!("lidar.range must be > 0 m, got {}", self.lidar.range);
+        }
+        if !(self.lidar.resolution_deg > 0.0 && self.lidar.resolution_deg <= 90.0) {
+            bail!("lidar.resolution_deg must be in (0, 90], got {}", self.lidar.resolution_deg);
+        }
+        if !(self.lidar.noise.is_finite() && self.lidar.noise >= 0.0) {
+            bail!("lidar.noise must be >= 0 m, got {}", self.lidar.noise);
+        }
+        if !(self.params.safety_margin.is_finite() && self.params.safety_margin >= 0.0) {
+            bail!("params.safety_margin must be >= 0 m, got {}", self.params.safety_margin);
+        }
+        if let Some(t) = self.params.simplify_tolerance {
+            if !(t.is_finite() && t >= 0.0) {
+                bail!("params.simplify_tolerance must be >= 0 m, got {t}");
+            }
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let p = o.to_polygon().with_context(|| format!("obstacle {}", i + 1))?;
+            if p.iter().any(|q| !q.is_finite()) {
+                bail!("obstacle {}: non-finite coordinate", i + 1);
+            }
+        }
+        Ok(())
+    }
+
+    /// Start pose (radians inside).
+    pub fn start_pose(&self) -> Pose {
+        Pose::new(self.start.x, self.start.y, self.start.psi_deg.to_radians())
+    }
+
+    pub fn obstacle_polygons(&self) -> Vec<Vec<P2>> {
+        self.obstacles.iter().filter_map(|o| o.to_polygon().ok()).collect()
+    }
+
+    pub fn field(&self) -> ObstacleField {
+        ObstacleField::new(self.obstacle_polygons())
+    }
+
+    pub fn lidar_config(&self) -> LidarConfig {
+        LidarConfig {
+            range: self.lidar.range,
+            resolution: self.lidar.resolution_deg.to_radians(),
+            noise: self.lidar.noise,
+            seed: self.lidar.seed,
+        }
+    }
+
+    pub fn perception_params(&self) -> PerceptionParams {
+        let p = &self.params;
+        PerceptionParams {
+            safety_margin: p.safety_margin,
+            simplify_tolerance: p.simplify_tolerance,
+            chain_break: ChainBreak { distance: p.chain_break, max_incidence: p.max_incidence_deg.to_radians() },
+            partition: p.partition,
+            speed_mode: p.speed_mode,
+            reach_model: p.reach_model,
+            delta_max: p.delta_max_deg.map(f64::to_radians),
+            wheelbase: p.wheelbase,
+            horizon_factor: p.horizon_factor,
+        }
+    }
+}
