@@ -59,6 +59,9 @@ pub struct PerceptionParams {
     pub safety_margin: f64,
     /// RDP tolerance (m); `None` ties it to the noise: max(2 * noise, 0.02 m).
     pub simplify_tolerance: Option<f64>,
+    /// RDP tolerance (m) for the opening arcs (chords stay inside the arc): fewer
+    /// vertices for the partition at the cost of a sliver at most this deep at R_LIDAR.
+    pub opening_tolerance: f64,
     pub chain_break: ChainBreak,
     /// Primary partition; the other one is the fail-safe.
     pub partition: PartitionKind,
@@ -78,6 +81,7 @@ impl Default for PerceptionParams {
         Self {
             safety_margin: 3.0,
             simplify_tolerance: None,
+            opening_tolerance: 0.25,
             chain_break: ChainBreak::default(),
             partition: PartitionKind::Convex,
             speed_mode: SpeedMode::Constant,
@@ -184,6 +188,7 @@ pub fn perceive_scan(scan: &Scan, pose: Pose, params: &PerceptionParams, mode: T
     let safe_polygon = polygon::star_polygon(scan, &params.chain_break);
     let tolerance = params.tolerance(scan.noise);
     let simplified = simplify::simplify_obstacle_chains(&safe_polygon, tolerance);
+    let simplified = simplify::simplify_opening_chains(&simplified, params.opening_tolerance.max(0.0));
     let l_sm = if params.safety_margin.is_finite() { params.safety_margin.max(0.0) } else { 0.0 };
     let m = margin::apply_margin(&simplified, l_sm, scan.origin);
     let primary = params.partition;

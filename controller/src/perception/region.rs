@@ -110,11 +110,11 @@ impl SafeRegion {
     }
 
     pub fn from_pieces(partition: PartitionKind, pieces: Vec<(Vec<P2>, Vec<EdgeKind>, Option<AnnularSector>)>) -> Self {
-        // Slivers thinner than a micrometre (area / perimeter) carry no room to drive in
+        // Slivers thinner than a nanometre (area / perimeter) carry no room to drive in
         // and only come from rounding at rays through vertices: drop them.
         let thin = |v: &[P2]| {
             let per: f64 = (0..v.len()).map(|i| v[i].dist(v[(i + 1) % v.len()])).sum();
-            signed_area(v) <= 1e-6 * per
+            signed_area(v) <= 1e-9 * per
         };
         let regions: Vec<Region> = pieces
             .into_iter()

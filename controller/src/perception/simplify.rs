@@ -1,5 +1,5 @@
 //! Ramer-Douglas-Peucker simplification of the obstacle chains of the safe polygon
-//! (Section 4.2, Fig. 4.1); openings and hypothetical openings are left untouched.
+//! (Section 4.2, Fig. 4.1), and of the opening arcs; hypothetical openings are kept.
 
 use super::geom::{point_segment_distance, P2};
 use super::polygon::{BoundaryPolygon, EdgeKind};
@@ -38,18 +38,30 @@ pub fn rdp_indices(pts: &[P2], tol: f64) -> Vec<usize> {
 
 /// Simplify every maximal run of obstacle edges with RDP (tolerance `tol`, metres).
 pub fn simplify_obstacle_chains(poly: &BoundaryPolygon, tol: f64) -> BoundaryPolygon {
+    simplify_chains(poly, EdgeKind::Obstacle, tol)
+}
+
+/// Simplify every maximal run of opening edges (the max-range arc, Fig. 4.2). The chords
+/// of an arc lie inside it, so the region only loses a sliver at the arc (at most `tol`
+/// deep); the thesis bounds OP sectors by the horizon, not by these chords (Section 4.4).
+pub fn simplify_opening_chains(poly: &BoundaryPolygon, tol: f64) -> BoundaryPolygon {
+    simplify_chains(poly, EdgeKind::Opening, tol)
+}
+
+/// RDP on every maximal run of edges of kind `kind`, keeping the run end points.
+pub fn simplify_chains(poly: &BoundaryPolygon, kind: EdgeKind, tol: f64) -> BoundaryPolygon {
     let n = poly.len();
     if n < 4 || !(tol > 0.0) {
         return poly.clone();
     }
     // Start at a vertex that begins a non-obstacle edge, so no chain wraps around.
-    let Some(start) = (0..n).find(|&i| poly.kinds[i] != EdgeKind::Obstacle) else {
+    let Some(start) = (0..n).find(|&i| poly.kinds[i] != kind) else {
         // A closed obstacle ring (cannot come from a scan): simplify as one chain.
         let mut ring = poly.vertices.clone();
         ring.push(poly.vertices[0]);
         let idx = rdp_indices(&ring, tol);
         let vertices: Vec<P2> = idx[..idx.len() - 1].iter().map(|&i| ring[i]).collect();
-        let kinds = vec![EdgeKind::Obstacle; vertices.len()];
+        let kinds = vec![kind; vertices.len()];
         return BoundaryPolygon { vertices, kinds };
     };
     let mut vertices = Vec::with_capacity(n);
@@ -57,7 +69,7 @@ pub fn simplify_obstacle_chains(poly: &BoundaryPolygon, tol: f64) -> BoundaryPol
     let mut k = 0;
     while k < n {
         let i = (start + k) % n;
-        if poly.kinds[i] != EdgeKind::Obstacle {
+        if poly.kinds[i] != kind {
             vertices.push(poly.vertices[i]);
             kinds.push(poly.kinds[i]);
             k += 1;
@@ -66,14 +78,14 @@ pub fn simplify_obstacle_chains(poly: &BoundaryPolygon, tol: f64) -> BoundaryPol
         // Chain of obstacle edges from vertex i.
         let mut chain = vec![poly.vertices[i]];
         let mut m = k;
-        while m < n && poly.kinds[(start + m) % n] == EdgeKind::Obstacle {
+        while m < n && poly.kinds[(start + m) % n] == kind {
             chain.push(poly.vertices[(start + m + 1) % n]);
             m += 1;
         }
         let idx = rdp_indices(&chain, tol);
         for &c in &idx[..idx.len() - 1] {
             vertices.push(chain[c]);
-            kinds.push(EdgeKind::Obstacle);
+            kinds.push(kind);
         }
         k = m;
     }

@@ -180,7 +180,7 @@ fn perception_properties_random_fields() {
     let lidar = LidarConfig { range: 40.0, resolution: 0.5f64.to_radians(), noise: 0.1, seed: 3 };
     let mut convex_regions = 0;
     let mut polar_regions = 0;
-    for case in 0..60 {
+    for case in 0..150 {
         let count = rng.random_range(0..12);
         let obstacles = random_field(&mut rng, count, 1.0);
         let psi = PI / 2.0 + rng.random_range(-0.3..0.3);

@@ -29,6 +29,7 @@
 //! [params]                       # optional, defaults shown
 //! safety_margin = 3.0            # l_SM, m (Table 5.2)
 //! simplify_tolerance = 0.2       # RDP, m; default max(2 * noise, 0.02)
+//! opening_tolerance = 0.25       # RDP of the opening arcs, m
 //! chain_break = 1.0              # range jump that splits obstacle chains, m
 //! max_incidence_deg = 80.0       # grazing surfaces still followed as one chain
 //! partition = "convex"           # or "polar"
@@ -95,6 +96,7 @@ pub struct Params {
     pub safety_margin: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub simplify_tolerance: Option<f64>,
+    pub opening_tolerance: f64,
     pub chain_break: f64,
     pub max_incidence_deg: f64,
     pub partition: PartitionKind,
@@ -112,6 +114,7 @@ impl Default for Params {
         Self {
             safety_margin: p.safety_margin,
             simplify_tolerance: None,
+            opening_tolerance: p.opening_tolerance,
             chain_break: p.chain_break.distance,
             max_incidence_deg: p.chain_break.max_incidence.to_degrees(),
             partition: p.partition,
@@ -305,6 +308,7 @@ impl Scenario {
         PerceptionParams {
             safety_margin: p.safety_margin,
             simplify_tolerance: p.simplify_tolerance,
+            opening_tolerance: p.opening_tolerance,
             chain_break: ChainBreak { distance: p.chain_break, max_incidence: p.max_incidence_deg.to_radians() },
             partition: p.partition,
             speed_mode: p.speed_mode,
@@ -313,5 +317,49 @@ impl Scenario {
             wheelbase: p.wheelbase,
             horizon_factor: p.horizon_factor,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scenario_builtins_load_and_are_documented() {
+        let all = Scenario::builtins().expect("all built-ins parse");
+        assert_eq!(all.len(), 10);
+        for s in &all {
+            assert!(!s.note.trim().is_empty(), "{} has no derivation note", s.name);
+            assert_eq!(Scenario::load(&s.name).expect("by name"), *s);
+            assert!(!s.field().contains(s.start_pose().position()), "{} starts inside an obstacle", s.name);
+        }
+        let tc2 = Scenario::load("ch5-tc2").expect("ch5-tc2");
+        assert_eq!(tc2.obstacles.len(), 50);
+        for p in tc2.obstacle_polygons() {
+            let a = crate::perception::geom::signed_area(&p).abs();
+            assert!((a - 100.0).abs() < 1e-9, "10 m x 10 m obstacles");
+        }
+        assert_eq!(Scenario::load("ch5-tc3").expect("lane change").params.safety_margin, 1.6);
+    }
+
+    #[test]
+    fn scenario_malformed_files_give_clear_errors() {
+        let base = "name = \"x\"\n[start]\nx = 0.0\ny = 0.0\npsi_deg = 90.0\nspeed = 10.0\n[target]\nx = 0.0\ny = 100.0\n";
+        assert!(Scenario::from_toml(base, "ok").is_ok());
+        let cases = [
+            ("name = \"x\"\n", "start"),
+            (&format!("{base}[[obstacles]]\nrect = [1.0, 1.0, 0.0, 2.0]\n"), "x_max > x_min"),
+            (&format!("{base}[[obstacles]]\npolygon = [[0.0, 0.0], [1.0, 1.0]]\n"), "at least 3"),
+            (&format!("{base}[[obstacles]]\nrect = [0.0, 0.0, 1.0, 1.0]\npolygon = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\n"), "exactly one"),
+            (&format!("{base}[lidar]\nrange = -1.0\n"), "lidar.range"),
+            (&format!("{base}[lidar]\nrange_m = 10.0\n"), "unknown field"),
+            (&format!("{base}[params]\nsafety_margin = -3.0\n"), "safety_margin"),
+        ];
+        for (text, want) in cases {
+            let e = format!("{:#}", Scenario::from_toml(text, "test.toml").expect_err(want));
+            assert!(e.contains(want) && e.contains("test.toml"), "error `{e}` should mention `{want}`");
+        }
+        let e = format!("{:#}", Scenario::load("no-such-scenario").expect_err("missing"));
+        assert!(e.contains("ch5-tc1"), "lists the built-ins: {e}");
     }
 }

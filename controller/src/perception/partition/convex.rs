@@ -53,6 +53,12 @@ fn in_cone(p: &[P2], i: usize, q: P2) -> bool {
 fn diagonals(p: &[P2], reflex: &[bool]) -> Diagonals {
     let n = p.len();
     let mut valid = vec![false; n * n];
+    let bb: Vec<[f64; 4]> = (0..n)
+        .map(|k| {
+            let (a, b) = (p[k], p[(k + 1) % n]);
+            [a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)]
+        })
+        .collect();
     for i in 0..n {
         for j in (i + 2)..n {
             if i == 0 && j == n - 1 {
@@ -65,8 +71,15 @@ fn diagonals(p: &[P2], reflex: &[bool]) -> Diagonals {
                 continue;
             }
             let len = p[i].dist(p[j]);
+            let (pi, pj) = (p[i], p[j]);
+            let db = [pi.x.min(pj.x), pi.y.min(pj.y), pi.x.max(pj.x), pi.y.max(pj.y)];
             let mut ok = true;
             for k in 0..n {
+                let e = &bb[k];
+                let tol = 1e-9 * len.max(1.0);
+                if e[0] > db[2] + tol || e[2] < db[0] - tol || e[1] > db[3] + tol || e[3] < db[1] - tol {
+                    continue;
+                }
                 let k1 = (k + 1) % n;
                 if k != i && k != j && point_segment_distance(p[k], p[i], p[j]) <= 1e-9 * len.max(1.0) {
                     ok = false;
@@ -113,6 +126,8 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
     // Work arrays for the chain programme of one chord, indexed by (a, b) local to i.
     let mut d = vec![INF; n * n];
     let mut par = vec![u16::MAX; n * n];
+    // preds[b - i]: the a with a finite state (a, b), so empty states are never scanned.
+    let mut preds: Vec<Vec<u16>> = vec![Vec::new(); n];
     for gap in 2..n {
         for i in 0..(n - gap) {
             let j = i + gap;
@@ -124,6 +139,9 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
             for x in d.iter_mut().take(m * m) {
                 *x = INF;
             }
+            for pl in preds.iter_mut().take(m) {
+                pl.clear();
+            }
             let (vi, vj) = (p[i], p[j]);
             for &b in &succ[i] {
                 if b >= j {
@@ -133,6 +151,9 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                     let cost = w[i * n + b];
                     let s = b - i; // state (a = i, b)
                     if cost < d[s] {
+                        if d[s] >= INF {
+                            preds[b - i].push(i as u16);
+                        }
                         d[s] = cost;
                         par[s] = u16::MAX;
                     }
@@ -142,7 +163,9 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
             let mut best_a = usize::MAX;
             for b in (i + 1)..j {
                 let vb = p[b];
-                for a in i..b {
+                let pl = std::mem::take(&mut preds[b - i]);
+                for &a in &pl {
+                    let a = a as usize;
                     let s = (b - i) + (a - i) * m;
                     let cur = d[s];
                     if cur >= INF {
@@ -171,11 +194,15 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                         let tot = cur + w[b * n + c];
                         let t = (c - i) + (b - i) * m;
                         if tot < d[t] {
+                            if d[t] >= INF {
+                                preds[c - i].push(b as u16);
+                            }
                             d[t] = tot;
                             par[t] = a as u16;
                         }
                     }
                 }
+                preds[b - i] = pl;
             }
             if best >= INF {
                 continue;
