@@ -41,9 +41,44 @@ pub struct ScanArgs {
     /// Title of the SVG (default: scenario name and pose).
     #[arg(long)]
     pub title: Option<String>,
+    /// SVG layers, comma-separated, from: rays, safe, margin, regions, sequences,
+    /// trajectories, annular (the eq. 4.3 sectors of polar regions on the sequences).
+    #[arg(long, default_value = "rays,safe,margin,regions,sequences,trajectories")]
+    pub layers: String,
+    /// SVG width in pixels.
+    #[arg(long, default_value_t = 1000.0)]
+    pub width: f64,
 }
 
-/// Parse "x,y,psi_deg" (psi optional, default 90 deg... of the scenario start).
+/// SVG options from the `--layers` list.
+pub fn svg_options(layers: &str, width: f64) -> Result<perception::svg::SvgOptions> {
+    let mut o = perception::svg::SvgOptions {
+        width_px: if width.is_finite() && width >= 100.0 { width } else { 1000.0 },
+        rays: false,
+        safe_polygon: false,
+        margin_polygon: false,
+        regions: false,
+        sequences: false,
+        extreme_trajectories: false,
+        annular: false,
+        padding: 5.0,
+    };
+    for l in layers.split(',').map(str::trim).filter(|l| !l.is_empty()) {
+        match l {
+            "rays" => o.rays = true,
+            "safe" => o.safe_polygon = true,
+            "margin" => o.margin_polygon = true,
+            "regions" => o.regions = true,
+            "sequences" => o.sequences = true,
+            "trajectories" => o.extreme_trajectories = true,
+            "annular" => o.annular = true,
+            other => bail!("--layers: unknown layer `{other}`"),
+        }
+    }
+    Ok(o)
+}
+
+/// Parse "x,y[,psi_deg]" (psi in degrees; default: the scenario's start heading).
 pub fn parse_pose(s: &str, default_psi_deg: f64) -> Result<Pose> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if !(2..=3).contains(&parts.len()) {
@@ -174,7 +209,7 @@ pub fn run(args: &ScanArgs) -> Result<()> {
         let title = args.title.clone().unwrap_or_else(|| {
             format!("{} at ({:.1}, {:.1}, {:.0} deg)", sc.name, pose.x, pose.y, pose.psi.to_degrees())
         });
-        let svg = perception::svg::render(&p, &field.polygons, &title, &Default::default());
+        let svg = perception::svg::render(&p, &field.polygons, &title, &svg_options(&args.layers, args.width)?);
         std::fs::write(path, svg).with_context(|| format!("cannot write {}", path.display()))?;
     }
     if let Some(path) = &args.json {

@@ -18,10 +18,10 @@ impl P2 {
     pub fn polar(a: f64) -> Self {
         Self::new(a.cos(), a.sin())
     }
-    pub fn add(self, o: P2) -> P2 {
+    pub fn plus(self, o: P2) -> P2 {
         P2::new(self.x + o.x, self.y + o.y)
     }
-    pub fn sub(self, o: P2) -> P2 {
+    pub fn minus(self, o: P2) -> P2 {
         P2::new(self.x - o.x, self.y - o.y)
     }
     pub fn scale(self, s: f64) -> P2 {
@@ -37,14 +37,14 @@ impl P2 {
         self.x.hypot(self.y)
     }
     pub fn dist(self, o: P2) -> f64 {
-        self.sub(o).norm()
+        self.minus(o).norm()
     }
     /// Left normal (rotated +90 degrees).
     pub fn perp(self) -> P2 {
         P2::new(-self.y, self.x)
     }
     pub fn lerp(self, o: P2, t: f64) -> P2 {
-        self.add(o.sub(self).scale(t))
+        self.plus(o.minus(self).scale(t))
     }
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite()
@@ -62,13 +62,13 @@ impl From<[f64; 2]> for P2 {
 
 /// Twice the signed area of triangle (a, b, c); > 0 for a left turn.
 pub fn orient(a: P2, b: P2, c: P2) -> f64 {
-    b.sub(a).cross(c.sub(a))
+    b.minus(a).cross(c.minus(a))
 }
 
 /// Sine of the turn angle at `b` along a -> b -> c (positive = left turn), robust to scale.
 pub fn turn_sin(a: P2, b: P2, c: P2) -> f64 {
-    let u = b.sub(a);
-    let v = c.sub(b);
+    let u = b.minus(a);
+    let v = c.minus(b);
     let n = u.norm() * v.norm();
     if n <= 0.0 {
         0.0
@@ -98,7 +98,7 @@ pub fn centroid(poly: &[P2]) -> P2 {
         return P2::default();
     }
     if a.abs() < 1e-12 {
-        let s = poly.iter().fold(P2::default(), |s, p| s.add(*p));
+        let s = poly.iter().fold(P2::default(), |s, p| s.plus(*p));
         return s.scale(1.0 / n as f64);
     }
     let (mut cx, mut cy) = (0.0, 0.0);
@@ -114,13 +114,13 @@ pub fn centroid(poly: &[P2]) -> P2 {
 
 /// Distance from `p` to segment [a, b].
 pub fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
-    let ab = b.sub(a);
+    let ab = b.minus(a);
     let l2 = ab.dot(ab);
     if l2 <= 0.0 {
         return p.dist(a);
     }
-    let t = (p.sub(a).dot(ab) / l2).clamp(0.0, 1.0);
-    p.dist(a.add(ab.scale(t)))
+    let t = (p.minus(a).dot(ab) / l2).clamp(0.0, 1.0);
+    p.dist(a.plus(ab.scale(t)))
 }
 
 /// Minimum distance between segments [a, b] and [c, d] (0 when they intersect).
@@ -158,8 +158,8 @@ pub fn segments_intersect(a: P2, b: P2, c: P2, d: P2) -> bool {
 /// Proper crossing of the open segments (a, b) and (c, d), with a relative tolerance:
 /// touching at endpoints or collinear overlap does not count.
 pub fn segments_cross_properly(a: P2, b: P2, c: P2, d: P2, tol: f64) -> bool {
-    let s1 = b.sub(a).norm().max(1e-300);
-    let s2 = d.sub(c).norm().max(1e-300);
+    let s1 = b.minus(a).norm().max(1e-300);
+    let s2 = d.minus(c).norm().max(1e-300);
     let d1 = orient(c, d, a) / s2;
     let d2 = orient(c, d, b) / s2;
     let d3 = orient(a, b, c) / s1;
@@ -213,12 +213,12 @@ pub fn polygon_polygon_distance(a: &[P2], b: &[P2]) -> f64 {
 
 /// Intersection parameter `t` along ray o + t*dir with segment [a, b], if any (t >= 0).
 pub fn ray_segment(o: P2, dir: P2, a: P2, b: P2) -> Option<f64> {
-    let e = b.sub(a);
+    let e = b.minus(a);
     let den = dir.cross(e);
     if den.abs() < 1e-300 {
         return None;
     }
-    let w = a.sub(o);
+    let w = a.minus(o);
     let t = w.cross(e) / den;
     let s = w.cross(dir) / den;
     if t >= 0.0 && (-1e-12..=1.0 + 1e-12).contains(&s) {
@@ -230,14 +230,14 @@ pub fn ray_segment(o: P2, dir: P2, a: P2, b: P2) -> Option<f64> {
 
 /// Intersection point of the infinite lines through (a, b) and (c, d).
 pub fn line_intersection(a: P2, b: P2, c: P2, d: P2) -> Option<P2> {
-    let r = b.sub(a);
-    let s = d.sub(c);
+    let r = b.minus(a);
+    let s = d.minus(c);
     let den = r.cross(s);
     if den.abs() <= 1e-14 * r.norm() * s.norm() {
         return None;
     }
-    let t = c.sub(a).cross(s) / den;
-    Some(a.add(r.scale(t)))
+    let t = c.minus(a).cross(s) / den;
+    Some(a.plus(r.scale(t)))
 }
 
 /// Is the closed polygon (CCW) convex, allowing turns down to `-tol` (sine of angle)?

@@ -57,22 +57,32 @@ impl RegionGraph {
     }
 }
 
-/// The start region: the region whose boundary holds the vehicle, preferring the one the
-/// heading points into; otherwise the nearest region.
+/// The start region: among the regions whose boundary holds the vehicle (the LIDAR is
+/// a vertex of the scan polygon), the one the heading ray runs deepest into; when the
+/// margin left the vehicle outside every region, the nearest region.
 pub fn start_region(sr: &SafeRegion, pose: Pose) -> Option<usize> {
     let o = pose.position();
-    let ahead = o.add(P2::polar(pose.psi).scale(1e-3));
+    let dir = P2::polar(pose.psi);
+    let depth = |r: &super::region::Region| -> f64 {
+        // Exit parameter of o + t dir from the convex region (rows with a . dir > 0).
+        r.halfplanes
+            .iter()
+            .filter_map(|h| {
+                let ad = h.a * dir.x + h.b * dir.y;
+                (ad > 1e-12).then(|| (h.c - h.a * o.x - h.b * o.y) / ad)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
     let mut best: Option<(f64, f64, usize)> = None;
     for r in &sr.regions {
         let d = r.violation(o).max(0.0);
-        let d_ahead = r.violation(ahead).max(0.0);
-        let key = (d, d_ahead, r.index);
+        let t = if d <= 1e-6 { depth(r) } else { f64::NEG_INFINITY };
         let better = match best {
             None => true,
-            Some((bd, ba, _)) => d < bd - 1e-9 || ((d - bd).abs() <= 1e-9 && d_ahead < ba),
+            Some((bd, bt, _)) => d < bd - 1e-6 || ((d - bd).abs() <= 1e-6 && t > bt),
         };
         if better {
-            best = Some(key);
+            best = Some((d, t, r.index));
         }
     }
     best.map(|b| b.2)

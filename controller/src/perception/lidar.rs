@@ -30,7 +30,7 @@ impl Default for LidarConfig {
 impl LidarConfig {
     /// Number of rays covering [0, 180] degrees inclusive (181 at 1 degree).
     pub fn ray_count(&self) -> usize {
-        if !(self.resolution > 0.0) || !self.resolution.is_finite() {
+        if self.resolution.is_nan() || self.resolution <= 0.0 || !self.resolution.is_finite() {
             return 2;
         }
         ((PI / self.resolution).round() as usize).clamp(1, 100_000) + 1
@@ -84,7 +84,7 @@ impl Scan {
 
     /// End point of ray k at its measured range.
     pub fn point(&self, k: usize) -> P2 {
-        self.origin.add(P2::polar(self.angle(k)).scale(self.ranges[k]))
+        self.origin.plus(P2::polar(self.angle(k)).scale(self.ranges[k]))
     }
 }
 
@@ -126,7 +126,7 @@ impl ObstacleField {
             }
             // Angular interval of the edge relative to the heading, taken the short way
             // round (an edge not through the sensor subtends less than pi).
-            let rel = |p: P2| super::geom::wrap_pi(p.sub(origin).y.atan2(p.sub(origin).x) - heading);
+            let rel = |p: P2| super::geom::wrap_pi(p.minus(origin).y.atan2(p.minus(origin).x) - heading);
             let (ta, tb) = (rel(a), rel(b));
             let (mut lo, mut hi) = if ta <= tb { (ta, tb) } else { (tb, ta) };
             if hi - lo > PI {

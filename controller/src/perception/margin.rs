@@ -32,12 +32,12 @@ pub fn expand_openings(poly: &BoundaryPolygon, d: f64) -> BoundaryPolygon {
     let ccw = signed_area(&poly.vertices) >= 0.0;
     let off = |i: usize| -> (P2, P2) {
         let (a, b, k) = poly.edge(i);
-        let u = b.sub(a);
+        let u = b.minus(a);
         let l = u.norm().max(1e-300);
         // Outward normal of a counter-clockwise polygon is the right normal.
         let nrm = if ccw { P2::new(u.y / l, -u.x / l) } else { P2::new(-u.y / l, u.x / l) };
         let s = if keeps_position(k) { d } else { 0.0 };
-        (a.add(nrm.scale(s)), b.add(nrm.scale(s)))
+        (a.plus(nrm.scale(s)), b.plus(nrm.scale(s)))
     };
     let mut vertices = Vec::with_capacity(n + 8);
     let mut kinds = Vec::with_capacity(n + 8);
@@ -113,10 +113,33 @@ pub fn apply_margin(poly: &BoundaryPolygon, l_sm: f64, origin: P2) -> MarginResu
             *v = origin;
         }
     }
-    let keep = clean_ring(&ring, 1e-9, 1e-12);
-    let ring: Vec<P2> = keep.iter().map(|&i| ring[i]).collect();
+    // Turns below 1e-6 rad (under 0.1 mm of deviation over 100 m) are rounding of the
+    // offset engine, not geometry: dropping them keeps the partition free of slivers.
+    let keep = clean_ring(&ring, 1e-9, 1e-6);
+    let mut ring: Vec<P2> = keep.iter().map(|&i| ring[i]).collect();
     let start_gap = super::geom::distance_to_boundary(origin, &ring);
-    let kinds = recover_kinds(&ring, &expanded, d);
+    let mut kinds = recover_kinds(&ring, &expanded, d);
+    // Keep the LIDAR as a vertex when it is on the boundary (the cleaning above drops it
+    // as a straight vertex of the base line): the partition may then cut from it.
+    if start_gap <= 1e-6 && !ring.iter().any(|v| v.dist(origin) <= 1e-9) {
+        let n = ring.len();
+        let e = (0..n)
+            .min_by(|&a, &b| {
+                let da = point_segment_distance(origin, ring[a], ring[(a + 1) % n]);
+                let db = point_segment_distance(origin, ring[b], ring[(b + 1) % n]);
+                da.total_cmp(&db)
+            })
+            .unwrap_or(0);
+        // The foot of the LIDAR on that edge (within a micrometre of it): straight on.
+        let (a, b) = (ring[e], ring[(e + 1) % n]);
+        let u = b.minus(a);
+        let t = (origin.minus(a).dot(u) / u.dot(u).max(1e-300)).clamp(0.0, 1.0);
+        let foot = a.plus(u.scale(t));
+        if foot.dist(a) > 1e-9 && foot.dist(b) > 1e-9 {
+            ring.insert(e + 1, foot);
+            kinds.insert(e + 1, kinds[e]);
+        }
+    }
     MarginResult { polygon: BoundaryPolygon { vertices: ring, kinds }, start_gap, pieces }
 }
 
@@ -131,13 +154,13 @@ fn recover_kinds(ring: &[P2], src: &BoundaryPolygon, d: f64) -> Vec<EdgeKind> {
         let a = ring[i];
         let b = ring[(i + 1) % n];
         let mid = a.lerp(b, 0.5);
-        let u = b.sub(a);
+        let u = b.minus(a);
         let lu = u.norm().max(1e-300);
         let mut best: Option<(f64, EdgeKind)> = None;
         let mut nearest: (f64, EdgeKind) = (f64::INFINITY, EdgeKind::Obstacle);
         for j in 0..m {
             let (p, q, k) = src.edge(j);
-            let v = q.sub(p);
+            let v = q.minus(p);
             let lv = v.norm();
             if lv <= 0.0 {
                 continue;
@@ -151,9 +174,9 @@ fn recover_kinds(ring: &[P2], src: &BoundaryPolygon, d: f64) -> Vec<EdgeKind> {
                 continue;
             }
             // Signed distance of the midpoint to the source line (left = inside).
-            let sd = v.cross(mid.sub(p)) / lv;
+            let sd = v.cross(mid.minus(p)) / lv;
             let err = (sd - d).abs();
-            let t = mid.sub(p).dot(v) / (lv * lv);
+            let t = mid.minus(p).dot(v) / (lv * lv);
             let slack = (d + 1e-6) / lv;
             if err < 1e-5 * (1.0 + d) && t >= -slack && t <= 1.0 + slack && best.is_none_or(|(e, _)| err < e) {
                 best = Some((err, k));

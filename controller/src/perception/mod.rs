@@ -146,7 +146,9 @@ pub fn partition(poly: &BoundaryPolygon, kind: PartitionKind, pose: Pose) -> Opt
     }
     match kind {
         PartitionKind::Convex => {
-            let pieces = partition::convex::convex_partition(&poly.vertices)?;
+            let extra: Vec<usize> =
+                (0..poly.len()).filter(|&i| poly.vertices[i].dist(pose.position()) <= 1e-6).collect();
+            let pieces = partition::convex::convex_partition_with(&poly.vertices, &extra)?;
             let n = poly.len();
             let parts = pieces
                 .into_iter()

@@ -96,7 +96,7 @@ pub fn star_polygon(scan: &Scan, brk: &ChainBreak) -> BoundaryPolygon {
         return BoundaryPolygon::default();
     }
     let eps = scan.resolution();
-    let at = |k: usize, r: f64| scan.origin.add(P2::polar(scan.angle(k)).scale(r));
+    let at = |k: usize, r: f64| scan.origin.plus(P2::polar(scan.angle(k)).scale(r));
     vertices.push(scan.point(0));
     for i in 0..n.saturating_sub(1) {
         let (ri, rj) = (scan.ranges[i], scan.ranges[i + 1]);

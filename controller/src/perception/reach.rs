@@ -106,7 +106,7 @@ impl ExtremeTrajectories {
         let bearing = |t: &[P2]| {
             t.last()
                 .filter(|p| p.dist(o) > 1e-9)
-                .map(|p| super::geom::wrap_pi(p.sub(o).y.atan2(p.sub(o).x) - pose.psi))
+                .map(|p| super::geom::wrap_pi(p.minus(o).y.atan2(p.minus(o).x) - pose.psi))
                 .unwrap_or(0.0)
         };
         let (b_r, b_l) = (bearing(&self.right).min(0.0), bearing(&self.left).max(0.0));
@@ -115,7 +115,7 @@ impl ExtremeTrajectories {
         v.extend(self.right.iter().skip(1).copied());
         for i in 0..=32 {
             let a = pose.psi + b_r + (b_l - b_r) * i as f64 / 32.0;
-            v.push(o.add(P2::polar(a).scale(s)));
+            v.push(o.plus(P2::polar(a).scale(s)));
         }
         v.extend(self.left.iter().skip(1).rev().copied());
         v

@@ -34,7 +34,7 @@ pub struct HalfPlane {
 impl HalfPlane {
     /// Row of the edge p -> q of a counter-clockwise region (interior on the left).
     pub fn from_edge(p: P2, q: P2, edge: EdgeKind) -> Self {
-        let u = q.sub(p);
+        let u = q.minus(p);
         let l = u.norm().max(1e-300);
         let (a, b) = (u.y / l, -u.x / l);
         Self { a, b, c: a * p.x + b * p.y, edge, start: p, end: q }
@@ -143,18 +143,18 @@ impl SafeRegion {
 
 /// Length of the overlap of two anti-parallel collinear segments (0 if not collinear).
 fn shared_length(p: P2, q: P2, r: P2, s: P2) -> f64 {
-    let u = q.sub(p);
+    let u = q.minus(p);
     let l = u.norm();
     if l <= 0.0 {
         return 0.0;
     }
     let e = u.scale(1.0 / l);
     let tol = 1e-7 * (1.0 + l);
-    let off = |x: P2| e.cross(x.sub(p)).abs();
-    if off(r) > tol || off(s) > tol || e.dot(s.sub(r)) >= 0.0 {
+    let off = |x: P2| e.cross(x.minus(p)).abs();
+    if off(r) > tol || off(s) > tol || e.dot(s.minus(r)) >= 0.0 {
         return 0.0;
     }
-    let (t0, t1) = (e.dot(r.sub(p)), e.dot(s.sub(p)));
+    let (t0, t1) = (e.dot(r.minus(p)), e.dot(s.minus(p)));
     let (lo, hi) = (t0.min(t1), t0.max(t1));
     (hi.min(l) - lo.max(0.0)).max(0.0)
 }

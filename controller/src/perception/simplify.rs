@@ -51,7 +51,7 @@ pub fn simplify_opening_chains(poly: &BoundaryPolygon, tol: f64) -> BoundaryPoly
 /// RDP on every maximal run of edges of kind `kind`, keeping the run end points.
 pub fn simplify_chains(poly: &BoundaryPolygon, kind: EdgeKind, tol: f64) -> BoundaryPolygon {
     let n = poly.len();
-    if n < 4 || !(tol > 0.0) {
+    if n < 4 || tol.is_nan() || tol <= 0.0 {
         return poly.clone();
     }
     // Start at a vertex that begins a non-obstacle edge, so no chain wraps around.

@@ -19,6 +19,8 @@ pub struct SvgOptions {
     pub regions: bool,
     pub sequences: bool,
     pub extreme_trajectories: bool,
+    /// Annular sectors (eq. 4.3, Fig. 4.7b) of the polar regions on the sequences.
+    pub annular: bool,
     /// Extra world-space padding around the scan (m).
     pub padding: f64,
 }
@@ -33,6 +35,7 @@ impl Default for SvgOptions {
             regions: true,
             sequences: true,
             extreme_trajectories: true,
+            annular: false,
             padding: 5.0,
         }
     }
@@ -79,7 +82,7 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
     let r = p.scan.range;
     let h = p.pose.psi;
     // World box: the half disc of the scan plus padding.
-    let mut pts: Vec<P2> = (0..=36).map(|i| o.add(P2::polar(h - std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * i as f64 / 36.0).scale(r))).collect();
+    let mut pts: Vec<P2> = (0..=36).map(|i| o.plus(P2::polar(h - std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * i as f64 / 36.0).scale(r))).collect();
     pts.push(o);
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for q in &pts {
@@ -98,10 +101,10 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
     let _ = writeln!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{wpx:.0}" height="{:.0}" viewBox="0 0 {wpx:.2} {:.2}" font-family="Helvetica, Arial, sans-serif">"#,
-        hpx + 60.0,
-        hpx + 60.0
+        hpx + 68.0,
+        hpx + 68.0
     );
-    let _ = writeln!(s, r##"<rect x="0" y="0" width="{wpx:.2}" height="{:.2}" fill="#ffffff"/>"##, hpx + 60.0);
+    let _ = writeln!(s, r##"<rect x="0" y="0" width="{wpx:.2}" height="{:.2}" fill="#ffffff"/>"##, hpx + 68.0);
     let _ = writeln!(s, r#"<defs><clipPath id="view"><rect x="0" y="0" width="{wpx:.2}" height="{hpx:.2}"/></clipPath></defs>"#);
     let _ = writeln!(s, r#"<g clip-path="url(#view)">"#);
     // Range circle.
@@ -161,6 +164,27 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
             v.pts(&p.margin_polygon.vertices)
         );
     }
+    if opt.annular {
+        let on_seq: Vec<usize> = p.graph.sequences.iter().flat_map(|q| q.regions.iter().copied()).collect();
+        for reg in p.safe_region.regions.iter().filter(|r| on_seq.contains(&r.index)) {
+            if let Some(a) = reg.annular {
+                let pt = |r: f64, phi: f64| v.p(a.center.plus(P2::polar(phi).scale(r)));
+                let (x0, y0) = pt(a.r_min, a.phi_min);
+                let (x1, y1) = pt(a.r_max, a.phi_min);
+                let (x2, y2) = pt(a.r_max, a.phi_max);
+                let (x3, y3) = pt(a.r_min, a.phi_max);
+                let large = if a.phi_max - a.phi_min > std::f64::consts::PI { 1 } else { 0 };
+                let _ = writeln!(
+                    s,
+                    r##"<path d="M {x0:.2} {y0:.2} L {x1:.2} {y1:.2} A {:.2} {:.2} 0 {large} 0 {x2:.2} {y2:.2} L {x3:.2} {y3:.2} A {:.2} {:.2} 0 {large} 1 {x0:.2} {y0:.2} Z" fill="#ffcc80" fill-opacity="0.55" stroke="#e65100" stroke-width="1.6"/>"##,
+                    a.r_max * k,
+                    a.r_max * k,
+                    a.r_min * k,
+                    a.r_min * k
+                );
+            }
+        }
+    }
     if opt.extreme_trajectories {
         if let TerminalMode::ConstantSpeed(t) = &p.terminal_mode {
             for tr in [&t.left, &t.right] {
@@ -203,9 +227,9 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
         }
     }
     // Vehicle marker.
-    let tip = o.add(P2::polar(h).scale(14.0 / k));
-    let l = o.add(P2::polar(h + 2.5).scale(9.0 / k));
-    let rr = o.add(P2::polar(h - 2.5).scale(9.0 / k));
+    let tip = o.plus(P2::polar(h).scale(14.0 / k));
+    let l = o.plus(P2::polar(h + 2.5).scale(9.0 / k));
+    let rr = o.plus(P2::polar(h - 2.5).scale(9.0 / k));
     let _ = writeln!(s, r##"<polygon points="{}" fill="#000000"/>"##, v.pts(&[tip, l, rr]));
     let _ = writeln!(s, "</g>");
     // Legend and caption.
@@ -228,7 +252,7 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
     let _ = writeln!(s, r##"<rect x="{x:.1}" y="{:.1}" width="14" height="10" fill="#a5d6a7"/><text x="{:.1}" y="{:.1}" font-size="12">OP</text>"##, ly - 5.0, x + 18.0, ly + 4.0);
     let _ = writeln!(s, r##"<rect x="{:.1}" y="{:.1}" width="14" height="10" fill="#b3c7f2"/><text x="{:.1}" y="{:.1}" font-size="12">OB</text>"##, x + 44.0, ly - 5.0, x + 62.0, ly + 4.0);
     let cap = format!(
-        "{title} | {} partition, {} regions, l_SM = {} m, R_LIDAR = {} m, {} sequence(s), terminal basis: {:?}",
+        "{} partition, {} regions, l_SM = {} m, R_LIDAR = {} m, {} sequence(s), terminal regions from: {:?}",
         p.safe_region.partition.as_str(),
         p.safe_region.len(),
         p.safety_margin,
@@ -236,7 +260,8 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
         p.graph.sequences.len(),
         p.graph.basis
     );
-    let _ = writeln!(s, r##"<text x="10" y="{:.1}" font-size="12" fill="#424242">{}</text>"##, hpx + 44.0, escape(&cap));
+    let _ = writeln!(s, r##"<text x="10" y="{:.1}" font-size="12" fill="#424242">{}</text>"##, hpx + 40.0, escape(&cap));
+    let _ = writeln!(s, r##"<text x="10" y="{:.1}" font-size="13" font-weight="bold" fill="#212121">{}</text>"##, hpx + 58.0, escape(title));
     // Scale bar.
     let bar = nice_length(r / 4.0);
     let _ = writeln!(s, r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#212121" stroke-width="3"/><text x="{:.1}" y="{:.1}" font-size="12" text-anchor="end">{bar} m</text>"##,

@@ -59,7 +59,7 @@ fn convex_overlap_area(a: &[P2], b: &[P2]) -> f64 {
     let mut out: Vec<P2> = a.to_vec();
     for j in 0..b.len() {
         let (p, q) = (b[j], b[(j + 1) % b.len()]);
-        let inside = |x: P2| (q.sub(p)).cross(x.sub(p)) >= 0.0;
+        let inside = |x: P2| (q.minus(p)).cross(x.minus(p)) >= 0.0;
         let inp = out.clone();
         out.clear();
         for i in 0..inp.len() {
@@ -98,7 +98,7 @@ fn check_properties(p: &Perception, obstacles: &[Vec<P2>], label: &str) {
             assert!(r.violation(*v) <= 1e-9 * scale, "{label}: region {} rows cut its own vertex", r.index);
         }
         let c = r.centroid();
-        assert!(r.violation(c) < 0.0, "{label}: region {} centroid outside its rows", r.index);
+        assert!(r.violation(c) < 0.0, "{label}: region {} centroid outside its rows: {:?} area {}", r.index, r.vertices, r.area());
         let n = r.vertices.len();
         for i in 0..n {
             // Points just inside each corner towards the centroid.
@@ -138,13 +138,13 @@ fn check_properties(p: &Perception, obstacles: &[Vec<P2>], label: &str) {
             let (a, b) = (ob[i], ob[(i + 1) % ob.len()]);
             let m = (a.dist(b) / 0.02).ceil().max(1.0) as usize;
             let ahead = P2::polar(p.pose.psi);
-            let seen = |q: &P2| q.dist(o) <= p.scan.range && q.sub(o).dot(ahead) >= 0.0;
+            let seen = |q: &P2| q.dist(o) <= p.scan.range && q.minus(o).dot(ahead) >= 0.0;
             samples.extend((0..m).map(|t| a.lerp(b, t as f64 / m as f64)).filter(seen));
         }
         for r in &sr.regions {
             let inside = r.vertices.iter().any(|v| {
                 v.dist(o) <= p.scan.range
-                    && v.sub(o).dot(P2::polar(p.pose.psi)) >= 0.0
+                    && v.minus(o).dot(P2::polar(p.pose.psi)) >= 0.0
                     && point_in_polygon(*v, ob)
                     && super::geom::distance_to_boundary(*v, ob) > p.scan.noise + p.tolerance
             });
@@ -254,8 +254,8 @@ fn valid_diagonal(p: &[P2], i: usize, j: usize) -> bool {
 fn all_pieces_convex(p: &[P2], diags: &[(usize, usize)]) -> bool {
     let n = p.len();
     for v in 0..n {
-        let next = p[(v + 1) % n].sub(p[v]);
-        let prev = p[(v + n - 1) % n].sub(p[v]);
+        let next = p[(v + 1) % n].minus(p[v]);
+        let prev = p[(v + n - 1) % n].minus(p[v]);
         let ang = |d: P2| {
             let mut a = next.cross(d).atan2(next.dot(d));
             if a < 0.0 {
@@ -266,9 +266,9 @@ fn all_pieces_convex(p: &[P2], diags: &[(usize, usize)]) -> bool {
         let mut angles = vec![0.0, ang(prev)];
         for &(a, b) in diags {
             if a == v {
-                angles.push(ang(p[b].sub(p[v])));
+                angles.push(ang(p[b].minus(p[v])));
             } else if b == v {
-                angles.push(ang(p[a].sub(p[v])));
+                angles.push(ang(p[a].minus(p[v])));
             }
         }
         angles.sort_by(f64::total_cmp);
@@ -294,7 +294,8 @@ fn brute_force_min(p: &[P2]) -> usize {
         }
     }
     let cross = |a: (usize, usize), b: (usize, usize)| segments_cross_properly(p[a.0], p[a.1], p[b.0], p[b.1], 0.0);
-    fn search(k: usize, start: usize, chosen: &mut Vec<(usize, usize)>, diags: &[(usize, usize)], ok: &dyn Fn(&[(usize, usize)]) -> bool, cross: &dyn Fn((usize, usize), (usize, usize)) -> bool) -> bool {
+    type Diag = (usize, usize);
+    fn search(k: usize, start: usize, chosen: &mut Vec<Diag>, diags: &[Diag], ok: &dyn Fn(&[Diag]) -> bool, cross: &dyn Fn(Diag, Diag) -> bool) -> bool {
         if chosen.len() == k {
             return ok(chosen);
         }

@@ -16,7 +16,26 @@ pub const TURN_TOL: f64 = 1e-9;
 /// Largest polygon the exact programme is run on; larger ones fall back to polar.
 pub const MAX_VERTICES: usize = 400;
 
-const INF: u32 = u32::MAX / 4;
+/// Lexicographic cost: number of pieces, then total diagonal length. The second key
+/// only breaks ties between optimal partitions, in favour of short cuts and so of
+/// compact pieces (no long slivers along the base line).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+struct Cost {
+    pieces: u32,
+    len: f64,
+}
+
+const INF: Cost = Cost { pieces: u32::MAX / 4, len: 0.0 };
+const ZERO: Cost = Cost { pieces: 0, len: 0.0 };
+
+impl Cost {
+    fn finite(self) -> bool {
+        self.pieces < INF.pieces
+    }
+    fn plus(self, o: Cost) -> Cost {
+        Cost { pieces: self.pieces + o.pieces, len: self.len + o.len }
+    }
+}
 
 struct Diagonals {
     n: usize,
@@ -50,7 +69,7 @@ fn in_cone(p: &[P2], i: usize, q: P2) -> bool {
     }
 }
 
-fn diagonals(p: &[P2], reflex: &[bool]) -> Diagonals {
+fn diagonals(p: &[P2], reflex: &[bool], extra: &[usize]) -> Diagonals {
     let n = p.len();
     let mut valid = vec![false; n * n];
     let bb: Vec<[f64; 4]> = (0..n)
@@ -64,7 +83,7 @@ fn diagonals(p: &[P2], reflex: &[bool]) -> Diagonals {
             if i == 0 && j == n - 1 {
                 continue;
             }
-            if !(reflex[i] || reflex[j]) {
+            if !(reflex[i] || reflex[j] || extra.contains(&i) || extra.contains(&j)) {
                 continue;
             }
             if !in_cone(p, i, p[j]) || !in_cone(p, j, p[i]) {
@@ -106,6 +125,13 @@ fn diagonals(p: &[P2], reflex: &[bool]) -> Diagonals {
 /// lists of vertex indices (counter-clockwise), or `None` for fewer than 3 vertices or
 /// more than [`MAX_VERTICES`].
 pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
+    convex_partition_with(p, &[])
+}
+
+/// As [`convex_partition`], also allowing diagonals from the vertices in `extra` (the
+/// LIDAR vertex, a straight vertex on the base line): the count stays optimal, and the
+/// tie-break can then cut from the vehicle instead of leaving a strip along the base.
+pub fn convex_partition_with(p: &[P2], extra: &[usize]) -> Option<Vec<Vec<usize>>> {
     let n = p.len();
     if !(3..=MAX_VERTICES).contains(&n) {
         return None;
@@ -114,14 +140,24 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
     if !reflex.iter().any(|&r| r) {
         return Some(vec![(0..n).collect()]);
     }
-    let dg = diagonals(p, &reflex);
+    let dg = diagonals(p, &reflex, extra);
     let chord = |i: usize, j: usize| j == i + 1 || dg.ok(i, j);
+    // Cost of using chord (a, b) as a side of a piece: the sub-polygon below it, plus
+    // the chord's own length if it is a diagonal.
+    let side = |w: &[Cost], a: usize, b: usize| -> Cost {
+        let c = w[a * n + b];
+        if b > a + 1 {
+            Cost { pieces: c.pieces, len: c.len + p[a].dist(p[b]) }
+        } else {
+            c
+        }
+    };
     // Successors of b among chords (b, c), c > b.
     let succ: Vec<Vec<usize>> = (0..n).map(|b| ((b + 1)..n).filter(|&c| chord(b, c)).collect()).collect();
     let mut w = vec![INF; n * n];
     let mut chain_of: Vec<Vec<u16>> = vec![Vec::new(); n * n];
     for i in 0..n - 1 {
-        w[i * n + i + 1] = 0;
+        w[i * n + i + 1] = ZERO;
     }
     // Work arrays for the chain programme of one chord, indexed by (a, b) local to i.
     let mut d = vec![INF; n * n];
@@ -148,10 +184,10 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                     break;
                 }
                 if turn_sin(vj, vi, p[b]) >= -TURN_TOL {
-                    let cost = w[i * n + b];
+                    let cost = side(&w, i, b);
                     let s = b - i; // state (a = i, b)
                     if cost < d[s] {
-                        if d[s] >= INF {
+                        if !d[s].finite() {
                             preds[b - i].push(i as u16);
                         }
                         d[s] = cost;
@@ -168,7 +204,7 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                     let a = a as usize;
                     let s = (b - i) + (a - i) * m;
                     let cur = d[s];
-                    if cur >= INF {
+                    if !cur.finite() {
                         continue;
                     }
                     let va = p[a];
@@ -181,7 +217,7 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                         }
                         if c == j {
                             if turn_sin(vb, vj, vi) >= -TURN_TOL {
-                                let tot = cur + w[b * n + j];
+                                let tot = cur.plus(side(&w, b, j));
                                 if tot < best {
                                     best = tot;
                                     best_a = b;
@@ -191,10 +227,10 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                             }
                             continue;
                         }
-                        let tot = cur + w[b * n + c];
+                        let tot = cur.plus(side(&w, b, c));
                         let t = (c - i) + (b - i) * m;
                         if tot < d[t] {
-                            if d[t] >= INF {
+                            if !d[t].finite() {
                                 preds[c - i].push(b as u16);
                             }
                             d[t] = tot;
@@ -204,10 +240,10 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
                 }
                 preds[b - i] = pl;
             }
-            if best >= INF {
+            if !best.finite() {
                 continue;
             }
-            w[i * n + j] = best + 1;
+            w[i * n + j] = Cost { pieces: best.pieces + 1, len: best.len };
             // Recover the chain i .. best_a, j.
             let mut chain = vec![j as u16];
             let (mut a, mut b) = (par[(j - i) + (best_a - i) * m] as usize, best_a);
@@ -226,7 +262,7 @@ pub fn convex_partition(p: &[P2]) -> Option<Vec<Vec<usize>>> {
             chain_of[i * n + j] = chain;
         }
     }
-    if w[n - 1] >= INF {
+    if !w[n - 1].finite() {
         return None;
     }
     let mut pieces = Vec::new();

@@ -81,9 +81,9 @@ pub fn polar_partition(poly: &BoundaryPolygon, origin: P2, heading: f64) -> Vec<
         let mut best = (f64::INFINITY, origin);
         for e in 0..n {
             let (p, q, _) = poly.edge(e);
-            let u = q.sub(p);
-            let t = (origin.sub(p).dot(u) / u.dot(u).max(1e-300)).clamp(0.0, 1.0);
-            let c = p.add(u.scale(t));
+            let u = q.minus(p);
+            let t = (origin.minus(p).dot(u) / u.dot(u).max(1e-300)).clamp(0.0, 1.0);
+            let c = p.plus(u.scale(t));
             if c.dist(origin) < best.0 {
                 best = (c.dist(origin), c);
             }
@@ -94,7 +94,7 @@ pub fn polar_partition(poly: &BoundaryPolygon, origin: P2, heading: f64) -> Vec<
             origin
         }
     };
-    let rel = |p: P2| wrap_pi(p.sub(origin).y.atan2(p.sub(origin).x) - heading);
+    let rel = |p: P2| wrap_pi(p.minus(origin).y.atan2(p.minus(origin).x) - heading);
     let mut angles: Vec<f64> =
         poly.vertices.iter().filter(|p| p.dist(origin) > 1e-9).map(|p| rel(*p)).collect();
     angles.sort_by(f64::total_cmp);
@@ -127,10 +127,10 @@ pub fn polar_partition(poly: &BoundaryPolygon, origin: P2, heading: f64) -> Vec<
             let (t_a, e_a) = (t_prev, e_prev);
             t_prev = t;
             e_prev = Some(e);
-            if t - t_a > 1e-9 && point_in_polygon(origin.add(mid.scale(0.5 * (t + t_a))), &poly.vertices) {
+            if t - t_a > 1e-9 && point_in_polygon(origin.plus(mid.scale(0.5 * (t + t_a))), &poly.vertices) {
                 let on_ray = |d: P2, edge: usize| {
                     let (p, q, _) = poly.edge(edge);
-                    line_intersection(origin, origin.add(d), p, q)
+                    line_intersection(origin, origin.plus(d), p, q)
                 };
                 let outer = match (on_ray(d0, e), on_ray(d1, e)) {
                     (Some(x), Some(y)) => vec![x, y],
