@@ -1,11 +1,16 @@
 //! agv: NLMPC obstacle avoidance at the dynamic limits for a HMMWV-class truck.
 //!
-//! Modules: [`fmu`] imports the plant FMU (FMI 2.0 Co-Simulation); [`report`] draws the
-//! figures of a run; [`cli`] is the `agv` command line.
+//! Data flow of a closed-loop step: plant outputs ([`sim`]) -> LIDAR scan -> safe region ->
+//! partition -> region sequences ([`perception`], on a [`scenario`]) -> OCPs -> plan ->
+//! commands -> plant inputs. [`fmu`] imports the plant FMU (FMI 2.0 Co-Simulation);
+//! [`characterize`] derives the vehicle limits offline; [`control`] holds the low-level
+//! controllers; [`report`] draws the figures; [`cli`] is the `agv` command line.
 
 pub mod characterize;
 pub mod cli;
 pub mod control;
 pub mod fmu;
+pub mod perception;
 pub mod report;
+pub mod scenario;
 pub mod sim;

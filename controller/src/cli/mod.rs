@@ -6,6 +6,8 @@
 pub mod characterize;
 pub mod fmu;
 pub mod plot;
+pub mod scan;
+pub mod scenarios;
 
 use clap::{ArgAction, Parser, Subcommand};
 
@@ -29,6 +31,10 @@ pub struct Cli {
 pub enum Command {
     /// Inspect and run FMI 2.0 Co-Simulation FMUs.
     Fmu(fmu::FmuArgs),
+    /// Simulate one LIDAR scan and run the perception pipeline (Chapter 4).
+    Scan(scan::ScanArgs),
+    /// List the built-in scenarios.
+    Scenarios(scenarios::ScenariosArgs),
     /// Characterise the plant FMU as the thesis does and write the vehicle limits.
     Characterize(characterize::CharacterizeArgs),
     /// Draw the standard figure of a time-series CSV as SVG.
@@ -63,5 +69,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Fmu(args) => fmu::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Characterize(args) => characterize::run(args),
+        Command::Scan(args) => scan::run(&args),
+        Command::Scenarios(args) => scenarios::run(&args),
     }
 }
