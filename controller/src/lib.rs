@@ -1,1 +1,5 @@
 //! agv
+
+pub mod models;
+pub mod nlp;
+pub mod ocp;

@@ -1,0 +1,130 @@
+//! Single-track (bicycle) vehicle models of Ch. 2.3, 5.2.1 and 6.2.1, with steering rate
+//! (and jerk) as controls, plus the wheel-load predictions of Ch. 6.2.4.
+
+use super::{c, LateralTire, Scalar, VehicleParams};
+use serde::{Deserialize, Serialize};
+
+/// Lateral axle forces and the longitudinal load transfer term shared by both models.
+struct AxleForces<S> {
+    fyf: S,
+    fyr: S,
+}
+
+fn axle_forces<S: Scalar>(
+    p: &VehicleParams,
+    tire: LateralTire,
+    load_transfer: bool,
+    u: S,
+    v: S,
+    r: S,
+    delta: S,
+    ax: S,
+) -> AxleForces<S> {
+    // Slip angles, eqs. (2.39)-(2.40).
+    let alpha_f = ((v + r * p.lf) / u).atan() - delta;
+    let alpha_r = ((v - r * p.lr) / u).atan();
+    // Axle loads: static (2.43)-(2.44) or with longitudinal load transfer (2.47)-(2.48).
+    let (mut fzf, mut fzr) = (c::<S>(p.fz_f0()), c::<S>(p.fz_r0()));
+    if load_transfer {
+        let dfz = (ax - v * r) * p.k_zx;
+        fzf -= dfz;
+        fzr += dfz;
+    }
+    AxleForces {
+        fyf: tire.axle_force(&p.tire, fzf, alpha_f),
+        fyr: tire.axle_force(&p.tire, fzr, alpha_r),
+    }
+}
+
+/// Two-DoF constant-speed model, eq. (5.9): state [x, y, psi, V, omega_z, delta_f],
+/// control [gamma_f] (steering rate).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ConstantSpeed2Dof {
+    pub params: VehicleParams,
+    /// Constant longitudinal speed U_0 [m/s].
+    pub u0: f64,
+    pub tire: LateralTire,
+    /// Longitudinal load transfer in the axle loads (2.47)-(2.48) (with U' = 0).
+    pub load_transfer: bool,
+}
+
+impl ConstantSpeed2Dof {
+    pub const NX: usize = 6;
+    pub const NU: usize = 1;
+
+    /// The thesis's MPC model: Pacejka tire with load transfer (Sec. 5.2.1).
+    pub fn new(u0: f64) -> Self {
+        Self { params: VehicleParams::default(), u0, tire: LateralTire::Pacejka, load_transfer: true }
+    }
+
+    /// xi' = f_2DoF(xi) + B_2DoF zeta, eq. (5.9) with (2.29)-(2.33).
+    pub fn dynamics<S: Scalar>(&self, x: &[S], u: &[S], dx: &mut [S]) {
+        let p = &self.params;
+        let (psi, v, r, delta) = (x[2], x[3], x[4], x[5]);
+        let u0 = c::<S>(self.u0);
+        let f = axle_forces(p, self.tire, self.load_transfer, u0, v, r, delta, c(0.0));
+        let (s, co) = psi.sin_cos();
+        let lat = v + r * p.lf;
+        dx[0] = co * self.u0 - lat * s; // (2.31)
+        dx[1] = s * self.u0 + lat * co; // (2.32)
+        dx[2] = r; // (2.33)
+        dx[3] = (f.fyf + f.fyr) / p.mass - r * self.u0; // (2.29)
+        dx[4] = (f.fyf * p.lf - f.fyr * p.lr) / p.izz; // (2.30)
+        dx[5] = u[0]; // delta' = gamma_f (5.9)
+    }
+}
+
+/// Three-DoF variable-speed model, eq. (6.11): state [x, y, psi, U, V, omega_z, delta_f, a_x],
+/// control [gamma_f, J_x] (steering rate, longitudinal jerk).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VariableSpeed3Dof {
+    pub params: VehicleParams,
+    pub tire: LateralTire,
+    pub load_transfer: bool,
+}
+
+impl Default for VariableSpeed3Dof {
+    fn default() -> Self {
+        Self { params: VehicleParams::default(), tire: LateralTire::Pacejka, load_transfer: true }
+    }
+}
+
+/// Predicted rear wheel loads [N] (left, right), eqs. (6.22)-(6.26).
+pub struct RearLoads<S> {
+    pub rl: S,
+    pub rr: S,
+}
+
+impl VariableSpeed3Dof {
+    pub const NX: usize = 8;
+    pub const NU: usize = 2;
+
+    /// xi' = f_3DoF(xi) + B_3DoF zeta, eq. (6.11).
+    pub fn dynamics<S: Scalar>(&self, x: &[S], u: &[S], dx: &mut [S]) {
+        let p = &self.params;
+        let (psi, uu, v, r, delta, ax) = (x[2], x[3], x[4], x[5], x[6], x[7]);
+        let f = axle_forces(p, self.tire, self.load_transfer, uu, v, r, delta, ax);
+        let (s, co) = psi.sin_cos();
+        let lat = v + r * p.lf;
+        dx[0] = uu * co - lat * s;
+        dx[1] = uu * s + lat * co;
+        dx[2] = r;
+        dx[3] = ax; // (2.34)
+        dx[4] = (f.fyf + f.fyr) / p.mass - uu * r;
+        dx[5] = (f.fyf * p.lf - f.fyr * p.lr) / p.izz;
+        dx[6] = u[0];
+        dx[7] = u[1];
+    }
+
+    /// Rear tire vertical loads: (6.22)-(6.23) with dF_zx = K_zx (U' - V r) (6.24) and
+    /// dF_zyr = K_zyr (V' + U r) = K_zyr (F_yf + F_yr) / M_t (6.26 with 6.11).
+    pub fn rear_loads<S: Scalar>(&self, x: &[S]) -> RearLoads<S> {
+        let p = &self.params;
+        let (uu, v, r, delta, ax) = (x[3], x[4], x[5], x[6], x[7]);
+        let f = axle_forces(p, self.tire, self.load_transfer, uu, v, r, delta, ax);
+        let dfx = (ax - v * r) * p.k_zx;
+        let dfy = (f.fyf + f.fyr) * (p.k_zyr / p.mass);
+        let base = (dfx + p.fz_r0()) * 0.5;
+        RearLoads { rl: base - dfy, rr: base + dfy }
+    }
+}

@@ -1,0 +1,102 @@
+//! Physical parameters of the HMMWV-class truck used by the MPC prediction models, each with its source.
+
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the single-track prediction models (Ch. 2.3, 5.2, 6.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VehicleParams {
+    /// Total mass M_t [kg] (Table 6.1: 2689 kg).
+    pub mass: f64,
+    /// Sprung mass M_s [kg] (Table 6.1: 2251.5 kg).
+    pub sprung_mass: f64,
+    /// Unsprung mass per corner M_u [kg] (Table 6.1: 109.3 kg).
+    pub unsprung_mass: f64,
+    /// Yaw inertia I_zz [kg m^2] (Table 6.1: 4110.1).
+    pub izz: f64,
+    /// CoG to front axle L_f [m] (Table 6.1: 1.58).
+    pub lf: f64,
+    /// CoG to rear axle L_r [m] (Table 6.1: 1.72).
+    pub lr: f64,
+    /// CoG height h_CG [m] (Table 6.1: 0.99).
+    pub h_cg: f64,
+    /// Gravity [m/s^2].
+    pub g: f64,
+    /// Longitudinal load-transfer coefficient K_zx [N/(m/s^2)] (Fig. 6.3 / Table 6.1: 806).
+    pub k_zx: f64,
+    /// Front lateral load-transfer coefficient K_zyf [N/(m/s^2)] (Fig. 6.4 / Table 6.1: 675).
+    pub k_zyf: f64,
+    /// Rear lateral load-transfer coefficient K_zyr [N/(m/s^2)] (Fig. 6.4 / Table 6.1: 1076).
+    pub k_zyr: f64,
+    /// Acceleration limit polynomial c1..c4 of eq. (6.17) (targets.md).
+    pub ax_max_poly: [f64; 4],
+    /// Deceleration limit polynomial c5..c8 of eq. (6.18) (targets.md).
+    pub ax_min_poly: [f64; 4],
+    /// Lateral Magic Formula coefficients (Sec. 2.3.3, targets.md).
+    pub tire: crate::models::PacejkaLateral,
+}
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self {
+            mass: 2689.0,
+            sprung_mass: 2251.5,
+            unsprung_mass: 109.3,
+            izz: 4110.1,
+            lf: 1.58,
+            lr: 1.72,
+            h_cg: 0.99,
+            g: 9.81,
+            k_zx: 806.0,
+            k_zyf: 675.0,
+            k_zyr: 1076.0,
+            ax_max_poly: [-1.28e-4, 8.59e-3, -0.2257, 3.0828],
+            ax_min_poly: [-1.38e-4, 6.85e-3, -0.1204, -3.5589],
+            tire: crate::models::PacejkaLateral::default(),
+        }
+    }
+}
+
+impl VehicleParams {
+    /// Wheelbase L_f + L_r [m].
+    pub fn wheelbase(&self) -> f64 {
+        self.lf + self.lr
+    }
+    /// Static front axle load F_z,f0 = M_s g L_r / L + m_f g, eq. (2.43); m_f = two unsprung corners.
+    pub fn fz_f0(&self) -> f64 {
+        self.sprung_mass * self.g * self.lr / self.wheelbase() + 2.0 * self.unsprung_mass * self.g
+    }
+    /// Static rear axle load F_z,r0 = M_s g L_f / L + m_r g, eq. (2.44).
+    pub fn fz_r0(&self) -> f64 {
+        self.sprung_mass * self.g * self.lf / self.wheelbase() + 2.0 * self.unsprung_mass * self.g
+    }
+    /// a_x,max(U) = c1 U^3 + c2 U^2 + c3 U + c4, eq. (6.17).
+    pub fn ax_max<S: crate::models::Scalar>(&self, u: S) -> S {
+        poly3(&self.ax_max_poly, u)
+    }
+    /// a_x,min(U) = c5 U^3 + c6 U^2 + c7 U + c8, eq. (6.18).
+    pub fn ax_min<S: crate::models::Scalar>(&self, u: S) -> S {
+        poly3(&self.ax_min_poly, u)
+    }
+}
+
+fn poly3<S: crate::models::Scalar>(c: &[f64; 4], u: S) -> S {
+    ((u * c[0] + c[1]) * u + c[2]) * u + c[3]
+}
+
+/// Steering limit delta_max(U_0) [rad] for a minimum tire load of 500 N, Table 5.2 / Fig. 5.2
+/// (10.5, 5.14, 3.18, 2.24, 1.72 deg at 10, 15, 20, 25, 30 m/s), linearly interpolated and
+/// clamped at the ends of the table.
+pub fn steering_limit(u0: f64) -> f64 {
+    const U: [f64; 5] = [10.0, 15.0, 20.0, 25.0, 30.0];
+    const D: [f64; 5] = [10.5, 5.14, 3.18, 2.24, 1.72];
+    let deg = if !(u0 > U[0]) {
+        D[0]
+    } else if u0 >= U[4] {
+        D[4]
+    } else {
+        let k = U.iter().position(|&v| v > u0).unwrap_or(4).max(1);
+        let s = (u0 - U[k - 1]) / (U[k] - U[k - 1]);
+        D[k - 1] + s * (D[k] - D[k - 1])
+    };
+    deg.to_radians()
+}

@@ -1,0 +1,75 @@
+//! Sparse nonlinear programs and the SQP solver that solves them with Clarabel QP subproblems.
+//!
+//! The problem data is the [`Nlp`] trait: bounds, a fixed Jacobian sparsity, and a Lagrangian
+//! Hessian given as a sum of small dense blocks (one per collocation node for an OCP), each of
+//! which the solver makes positive semidefinite on its own before assembling the QP.
+
+pub mod psd;
+pub mod qp;
+pub mod sqp;
+
+pub use sqp::{SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStats, Status, WarmStart};
+
+/// A model or NLP function produced a NaN or an infinity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("non-finite value from a model evaluation")]
+pub struct NonFinite;
+
+/// One dense block of the Lagrangian Hessian.
+///
+/// The block is a Hessian with respect to local coordinates w_0..w_{k-1}; local coordinate i
+/// is the sum of the global variables `coords[i]` (usually exactly one; an OCP's Mayer term
+/// uses the horizon T_p = sum of the phase durations as one coordinate). The variable sets of
+/// different coordinates of a block are disjoint.
+#[derive(Clone, Debug)]
+pub struct HessBlock {
+    pub coords: Vec<Vec<usize>>,
+}
+
+impl HessBlock {
+    pub fn dim(&self) -> usize {
+        self.coords.len()
+    }
+}
+
+/// min f(x)  s.t.  c_lo <= c(x) <= c_hi,  x_lo <= x <= x_hi.
+///
+/// Equal lower and upper bounds mark equalities. The Lagrangian is
+/// L = sigma f + lambda^T c (lambda > 0 where the upper bound is active).
+pub trait Nlp {
+    /// Number of variables.
+    fn n(&self) -> usize;
+    /// Number of constraints.
+    fn m(&self) -> usize;
+    /// Variable bounds (may be infinite).
+    fn var_bounds(&self, lo: &mut [f64], hi: &mut [f64]);
+    /// Constraint bounds (may be infinite).
+    fn con_bounds(&self, lo: &mut [f64], hi: &mut [f64]);
+    /// (row, column) of each structural Jacobian entry, in the order `eval_derivs` fills them.
+    fn jac_structure(&self) -> &[(usize, usize)];
+    /// The Hessian blocks, in the order `eval_hess` fills them.
+    fn hess_blocks(&self) -> &[HessBlock];
+    /// Objective and constraints.
+    fn eval(&self, x: &[f64], c: &mut [f64]) -> Result<f64, NonFinite>;
+    /// Objective, gradient, constraints and Jacobian values.
+    fn eval_derivs(
+        &self,
+        x: &[f64],
+        grad: &mut [f64],
+        c: &mut [f64],
+        jac: &mut [f64],
+    ) -> Result<f64, NonFinite>;
+    /// Dense column-major blocks of the Hessian of sigma f + lambda^T c.
+    fn eval_hess(
+        &self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        blocks: &mut [Vec<f64>],
+    ) -> Result<(), NonFinite>;
+}
+
+/// Every value finite?
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
