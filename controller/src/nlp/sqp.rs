@@ -146,6 +146,12 @@ pub struct SqpStats {
     pub qp_iterations: u64,
     pub elastic_iterations: usize,
     pub solve_time: f64,
+    /// Time in function and Jacobian evaluations (incl. line search) [s].
+    pub time_eval: f64,
+    /// Time in Hessian evaluation and PSD clipping [s].
+    pub time_hess: f64,
+    /// Time in the QP solver (setup and solve) [s].
+    pub time_qp: f64,
     pub residuals: Residuals,
 }
 
@@ -312,6 +318,7 @@ impl SqpSolver {
                 return finish(Status::TimeLimit, x, ev.f, lambda, zb, stats);
             }
             // Hessian of the Lagrangian, block by block, each made PSD.
+            let th = Instant::now();
             if nlp.eval_hess(&x, 1.0, &lambda, &mut blocks).is_err() {
                 return finish(Status::NumericalFailure, x, ev.f, lambda, zb, stats);
             }
@@ -320,6 +327,8 @@ impl SqpSolver {
                     return finish(Status::NumericalFailure, x, ev.f, lambda, zb, stats);
                 }
             }
+            stats.time_hess += th.elapsed().as_secs_f64();
+            let tq = Instant::now();
             let remaining = (st.time_limit - elapsed).max(1e-3);
             let qp_time = if remaining.is_finite() { remaining } else { 1e6 };
             let mut qp = plain.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, 0.0, qp_time, st.qp_max_iter);
@@ -344,6 +353,8 @@ impl SqpSolver {
                 elastic = true;
                 stats.elastic_iterations += 1;
             }
+            stats.time_qp += tq.elapsed().as_secs_f64();
+            let te = Instant::now();
             let (viol1, _) = violation(&ev.c, &b);
             let viol_lin: f64 = if elastic { qp.t.iter().sum() } else { 0.0 };
             if elastic {
@@ -411,6 +422,7 @@ impl SqpSolver {
                 Some(e) => ev = e,
                 None => return finish(Status::NumericalFailure, x, ev.f, lambda, zb, stats),
             }
+            stats.time_eval += te.elapsed().as_secs_f64();
             x = xt;
             lambda = qp.lambda;
             zb = qp.zb;

@@ -168,3 +168,6 @@ pub enum OcpError {
     #[error("initial guess: {0}")]
     Guess(String),
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,252 @@
+//! Tests of the OCP core: known analytic solutions, infeasibility, NaN handling, and exact
+//! derivatives checked against finite differences (here only, never in the solver).
+
+use super::catalog::{self, Problem};
+use super::{Ocp, OcpModel, Phase, Transcription};
+use crate::models::Scalar;
+use crate::nlp::{Nlp, SqpSettings, SqpSolver, Status, WarmStart};
+use crate::ocp::Guess;
+use std::time::Instant;
+
+fn solve<M: OcpModel>(p: Problem<M>) -> (Transcription<M>, crate::nlp::sqp::SqpResult) {
+    let tr = Transcription::new(p.ocp).expect("transcription");
+    let x0 = tr.initial_point(&p.guess).expect("guess");
+    let solver = SqpSolver::new(SqpSettings::default());
+    let r = solver.solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    (tr, r)
+}
+
+fn max_violation<P: Nlp>(nlp: &P, x: &[f64]) -> f64 {
+    let mut c = vec![0.0; nlp.m()];
+    nlp.eval(x, &mut c).expect("finite");
+    let (mut lo, mut hi) = (vec![0.0; nlp.m()], vec![0.0; nlp.m()]);
+    nlp.con_bounds(&mut lo, &mut hi);
+    c.iter().zip(lo.iter().zip(&hi)).map(|(v, (l, h))| (l - v).max(v - h).max(0.0)).fold(0.0, f64::max)
+}
+
+#[test]
+fn bryson_denham_h_mesh_is_exact() {
+    // Three intervals split the horizon at the junctions 3l = 1/3, 1 - 3l = 2/3: the
+    // optimal x is a cubic on each, so 4 LGR points per interval reproduce J* = 4 exactly.
+    let p = catalog::bryson_denham(3, 4);
+    let jstar = p.objective.unwrap_or(f64::NAN);
+    let (tr, r) = solve(p);
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!((r.objective - jstar).abs() < 1e-6, "J = {}", r.objective);
+    assert!(max_violation(&tr, &r.x) < 1e-8);
+}
+
+#[test]
+fn bryson_denham_single_interval_converges_to_analytic() {
+    let p = catalog::bryson_denham(1, 30);
+    let (_, r) = solve(p);
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!((r.objective - 4.0).abs() < 2e-2, "J = {}", r.objective);
+}
+
+#[test]
+fn bryson_denham_three_free_phases_find_the_junctions() {
+    // The durations enter the PSD-clipped Hessian blocks only through indefinite cross terms,
+    // so this problem converges linearly: allow many iterations.
+    let p = catalog::bryson_denham_three_phase(6);
+    let tr = Transcription::new(p.ocp).expect("transcription");
+    let x0 = tr.initial_point(&p.guess).expect("guess");
+    let r = SqpSolver::new(SqpSettings::builder().max_iter(400).build()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    assert!(matches!(r.status, Status::Converged | Status::Acceptable), "{:?} {:?}", r.status, r.stats);
+    assert!((r.objective - 4.0).abs() < 1e-5, "J = {}", r.objective);
+    let plan = tr.plan(&r.x);
+    for ph in &plan.phases {
+        // J is quadratic in the junction error, so 1e-5 in J is ~3e-3 in the times.
+        assert!((ph.duration - 1.0 / 3.0).abs() < 5e-3, "durations {:?}", plan.phases.iter().map(|p| p.duration).collect::<Vec<_>>());
+    }
+}
+
+#[test]
+fn min_time_double_integrator_single_phase_is_bang_bang() {
+    let (tr, r) = solve(catalog::min_time_double_integrator(10, 5));
+    assert!(matches!(r.status, Status::Converged | Status::Acceptable), "{:?} {:?}", r.status, r.stats);
+    assert!((r.objective - 2.0).abs() < 2e-2, "T = {}", r.objective);
+    let plan = tr.plan(&r.x);
+    let (_, u_early) = plan.sample(0.3);
+    let (_, u_late) = plan.sample(1.7);
+    assert!(u_early[0] < -0.99 && u_late[0] > 0.99, "u {u_early:?} {u_late:?}");
+}
+
+#[test]
+fn min_time_two_phase_free_times() {
+    let (tr, r) = solve(catalog::min_time_two_phase(4));
+    assert!(matches!(r.status, Status::Converged | Status::Acceptable), "{:?} {:?}", r.status, r.stats);
+    assert!((r.objective - 2.0).abs() < 2e-2, "T = {}", r.objective);
+    let plan = tr.plan(&r.x);
+    assert!((plan.phases[0].duration + plan.phases[1].duration - r.objective).abs() < 1e-9);
+    assert!(max_violation(&tr, &r.x) < 1e-8);
+}
+
+#[test]
+fn infeasible_problem_is_reported_quickly() {
+    let t0 = Instant::now();
+    let (_, r) = solve(catalog::infeasible_double_integrator());
+    assert_eq!(r.status, Status::Infeasible, "{:?}", r.stats);
+    assert!(r.stats.iterations <= 10, "{} iterations", r.stats.iterations);
+    assert!(t0.elapsed().as_secs_f64() < 1.0);
+}
+
+/// x' = ln(x): NaN for x < 0.
+struct LogModel;
+impl OcpModel for LogModel {
+    fn nx(&self) -> usize {
+        1
+    }
+    fn nu(&self) -> usize {
+        1
+    }
+    fn dynamics<S: Scalar>(&self, x: &[S], u: &[S], _p: &[f64], dx: &mut [S]) {
+        dx[0] = x[0].ln() + u[0];
+    }
+}
+
+#[test]
+fn nan_from_the_model_is_a_status() {
+    let ocp = Ocp::new(LogModel, vec![Phase::new(1, 1, 5).duration(1.0, 1.0)]).initial_state(&[-1.0]);
+    let tr = Transcription::new(ocp).expect("transcription");
+    let g = Guess::StraightLine { from: vec![-1.0], to: vec![-1.0], u: vec![0.0], durations: vec![1.0] };
+    let x0 = tr.initial_point(&g).expect("guess");
+    let r = SqpSolver::new(SqpSettings::default()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    assert_eq!(r.status, Status::NumericalFailure);
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let ocp = Ocp::new(LogModel, vec![Phase::new(2, 1, 5)]);
+    assert!(Transcription::new(ocp).is_err());
+    let ocp = Ocp::new(LogModel, vec![Phase::new(1, 1, 5).mesh(1, 0)]);
+    assert!(Transcription::new(ocp).is_ok()); // degree is raised to 1
+    let ocp: Ocp<LogModel> = Ocp::new(LogModel, vec![]);
+    assert!(Transcription::new(ocp).is_err());
+    let tr = Transcription::new(Ocp::new(LogModel, vec![Phase::new(1, 1, 3)])).expect("ok");
+    let g = Guess::StraightLine { from: vec![1.0, 2.0], to: vec![1.0], u: vec![0.0], durations: vec![1.0] };
+    assert!(tr.initial_point(&g).is_err());
+}
+
+/// Central-difference check of the gradient, the Jacobian and the Hessian blocks.
+fn check_derivatives<P: Nlp>(nlp: &P, x: &[f64], tol: f64) {
+    let (n, m) = (nlp.n(), nlp.m());
+    let nnz = nlp.jac_structure().len();
+    let (mut g, mut c, mut j) = (vec![0.0; n], vec![0.0; m], vec![0.0; nnz]);
+    nlp.eval_derivs(x, &mut g, &mut c, &mut j).expect("finite");
+    let mut dense = vec![0.0; m * n];
+    for (k, &(r, col)) in nlp.jac_structure().iter().enumerate() {
+        dense[r * n + col] += j[k];
+    }
+    let (mut cp, mut cm) = (vec![0.0; m], vec![0.0; m]);
+    let mut xp = x.to_vec();
+    for col in 0..n {
+        let h = 1e-6 * (1.0 + x[col].abs());
+        xp[col] = x[col] + h;
+        let fp = nlp.eval(&xp, &mut cp).expect("finite");
+        xp[col] = x[col] - h;
+        let fm = nlp.eval(&xp, &mut cm).expect("finite");
+        xp[col] = x[col];
+        let fd = (fp - fm) / (2.0 * h);
+        assert!((fd - g[col]).abs() <= tol * (1.0 + fd.abs()), "grad {col}: fd {fd} ad {}", g[col]);
+        for r in 0..m {
+            let fd = (cp[r] - cm[r]) / (2.0 * h);
+            let ad = dense[r * n + col];
+            assert!((fd - ad).abs() <= tol * (1.0 + fd.abs()), "jac ({r},{col}): fd {fd} ad {ad}");
+        }
+    }
+    // Hessian of L = f + lambda^T c against differences of the Lagrangian gradient.
+    let lambda: Vec<f64> = (0..m).map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.4).collect();
+    let blocks_def = nlp.hess_blocks();
+    let mut blocks: Vec<Vec<f64>> = blocks_def.iter().map(|b| vec![0.0; b.dim() * b.dim()]).collect();
+    nlp.eval_hess(x, 1.0, &lambda, &mut blocks).expect("finite");
+    let mut hd = vec![0.0; n * n];
+    for (b, def) in blocks.iter().zip(blocks_def) {
+        let k = def.dim();
+        for jl in 0..k {
+            for il in 0..k {
+                for &gi in &def.coords[il] {
+                    for &gj in &def.coords[jl] {
+                        hd[gi * n + gj] += b[jl * k + il];
+                    }
+                }
+            }
+        }
+    }
+    let grad_l = |x: &[f64]| {
+        let (mut g, mut c, mut j) = (vec![0.0; n], vec![0.0; m], vec![0.0; nnz]);
+        nlp.eval_derivs(x, &mut g, &mut c, &mut j).expect("finite");
+        for (k, &(r, col)) in nlp.jac_structure().iter().enumerate() {
+            g[col] += lambda[r] * j[k];
+        }
+        g
+    };
+    for col in 0..n {
+        let h = 1e-5 * (1.0 + x[col].abs());
+        xp[col] = x[col] + h;
+        let gp = grad_l(&xp);
+        xp[col] = x[col] - h;
+        let gm = grad_l(&xp);
+        xp[col] = x[col];
+        for r in 0..n {
+            let fd = (gp[r] - gm[r]) / (2.0 * h);
+            let ad = hd[r * n + col];
+            assert!((fd - ad).abs() <= 10.0 * tol * (1.0 + fd.abs()), "hess ({r},{col}): fd {fd} ad {ad}");
+        }
+    }
+}
+
+fn perturbed_guess<M: OcpModel>(tr: &Transcription<M>, g: &Guess) -> Vec<f64> {
+    let mut x = tr.initial_point(g).expect("guess");
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 0.01 * (((i * 31) % 17) as f64 / 17.0 - 0.5);
+    }
+    x
+}
+
+#[test]
+fn dual_number_derivatives_match_finite_differences_ch5() {
+    let p = catalog::ch5_three_region(4);
+    let tr = Transcription::new(p.ocp).expect("ok");
+    let x = perturbed_guess(&tr, &p.guess);
+    check_derivatives(&tr, &x, 1e-5);
+}
+
+#[test]
+fn dual_number_derivatives_match_finite_differences_ch6() {
+    let p = catalog::ch6_four_region(3);
+    let tr = Transcription::new(p.ocp).expect("ok");
+    let x = perturbed_guess(&tr, &p.guess);
+    check_derivatives(&tr, &x, 1e-5);
+}
+
+#[test]
+fn dual_number_derivatives_match_finite_differences_known_problems() {
+    for p in [catalog::bryson_denham_three_phase(4), catalog::min_time_two_phase(3)] {
+        let tr = Transcription::new(p.ocp).expect("ok");
+        let x = perturbed_guess(&tr, &p.guess);
+        check_derivatives(&tr, &x, 1e-6);
+    }
+}
+
+#[test]
+fn ch5_constant_speed_three_regions_solves() {
+    let (tr, r) = solve(catalog::ch5_three_region(10));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!(max_violation(&tr, &r.x) < 1e-7);
+    let plan = tr.plan(&r.x);
+    assert!((plan.horizon() - 5.0).abs() < 1e-6, "T_p {}", plan.horizon());
+}
+
+#[test]
+fn ch6_variable_speed_four_regions_solves_and_warm_starts() {
+    let (tr, r) = solve(catalog::ch6_four_region(8));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!(max_violation(&tr, &r.x) < 1e-7);
+    // A warm start from the solution converges at once.
+    let r2 = SqpSolver::new(SqpSettings::default()).solve(&tr, &r.warm_start());
+    assert_eq!(r2.status, Status::Converged);
+    assert!(r2.stats.iterations <= 2, "{}", r2.stats.iterations);
+    assert!((r2.objective - r.objective).abs() < 1e-8);
+}
+
