@@ -9,6 +9,7 @@
 
 use super::{HessBlock, Nlp};
 use clarabel::algebra::CscMatrix;
+use std::cell::RefCell;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +43,9 @@ pub(crate) struct QpStructure {
     p_rowval: Vec<usize>,
     /// (block, column-major index inside the block, position in P's values).
     p_scatter: Vec<(usize, usize, usize)>,
+    /// The Clarabel solver of the previous QP, refilled through its data-update interface
+    /// (same sparsity, no new symbolic factorisation) when `reuse` is on.
+    solver: RefCell<Option<DefaultSolver<f64>>>,
 }
 
 /// Result of one QP.
@@ -55,6 +59,15 @@ pub(crate) struct QpResult {
     /// Elastic slacks (m; empty if not elastic).
     pub t: Vec<f64>,
     pub iterations: u32,
+}
+
+/// Clarabel options used by the SQP.
+pub(crate) struct QpOptions {
+    pub time_limit: f64,
+    pub max_iter: u32,
+    pub linear_solver: String,
+    pub reuse: bool,
+    pub refine: bool,
 }
 
 pub(crate) struct Bounds {
@@ -149,7 +162,7 @@ impl QpStructure {
         }
         let (a_colptr, a_rowval, a_src) = csc_from_triplets(nq, trip);
         let (p_colptr, p_rowval, p_scatter) = p_structure(nlp.hess_blocks(), nq);
-        Self { n, m, elastic, rows, n_zero, a_colptr, a_rowval, a_src, p_colptr, p_rowval, p_scatter }
+        Self { n, m, elastic, rows, n_zero, a_colptr, a_rowval, a_src, p_colptr, p_rowval, p_scatter, solver: RefCell::new(None) }
     }
 
     /// Solve the QP at (x, c, g, J) with the (already PSD) Hessian blocks.
@@ -163,9 +176,10 @@ impl QpStructure {
         jac: &[f64],
         b: &Bounds,
         rho: f64,
-        time_limit: f64,
-        max_iter: u32,
+        opts: &QpOptions,
     ) -> QpResult {
+        let QpOptions { time_limit, max_iter, reuse, .. } = *opts;
+        let linear_solver = opts.linear_solver.as_str();
         let (n, m) = (self.n, self.m);
         let nq = if self.elastic { n + m } else { n };
         let mut pv = vec![0.0; self.p_rowval.len()];
@@ -197,15 +211,6 @@ impl QpStructure {
                 Row::Slack => 0.0,
             })
             .collect();
-        let p = CscMatrix::new(nq, nq, self.p_colptr.clone(), self.p_rowval.clone(), pv);
-        let a = CscMatrix::new(self.rows.len(), nq, self.a_colptr.clone(), self.a_rowval.clone(), av);
-        let mut cones = Vec::new();
-        if self.n_zero > 0 {
-            cones.push(SupportedConeT::ZeroConeT(self.n_zero));
-        }
-        if self.rows.len() > self.n_zero {
-            cones.push(SupportedConeT::NonnegativeConeT(self.rows.len() - self.n_zero));
-        }
         let fail = |status| QpResult {
             status,
             d: vec![0.0; n],
@@ -214,20 +219,49 @@ impl QpStructure {
             t: Vec::new(),
             iterations: 0,
         };
-        let settings = match DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(max_iter)
-            .time_limit(time_limit.max(1e-3))
-            .presolve_enable(false)
-            .build()
-        {
-            Ok(s) => s,
-            Err(_) => return fail(SolverStatus::NumericalError),
-        };
-        let mut solver = match DefaultSolver::new(&p, &q, &a, &bv, &cones, settings) {
-            Ok(s) => s,
-            Err(_) => return fail(SolverStatus::NumericalError),
-        };
+        let mut cached = self.solver.borrow_mut();
+        let updated = reuse
+            && match cached.as_mut() {
+                Some(s) => {
+                    s.update_P(&pv).is_ok()
+                        && s.update_A(&av).is_ok()
+                        && s.update_q(&q).is_ok()
+                        && s.update_b(&bv).is_ok()
+                }
+                None => false,
+            };
+        if !updated {
+            let p = CscMatrix::new(nq, nq, self.p_colptr.clone(), self.p_rowval.clone(), pv);
+            let a = CscMatrix::new(self.rows.len(), nq, self.a_colptr.clone(), self.a_rowval.clone(), av);
+            let mut cones = Vec::new();
+            if self.n_zero > 0 {
+                cones.push(SupportedConeT::ZeroConeT(self.n_zero));
+            }
+            if self.rows.len() > self.n_zero {
+                cones.push(SupportedConeT::NonnegativeConeT(self.rows.len() - self.n_zero));
+            }
+            let settings = match DefaultSettingsBuilder::default()
+                .verbose(false)
+                .max_iter(max_iter)
+                .time_limit(time_limit.max(1e-3))
+                .presolve_enable(false)
+                .direct_solve_method(linear_solver.to_string())
+                .max_threads(1)
+                .iterative_refinement_enable(opts.refine)
+                .build()
+            {
+                Ok(s) => s,
+                Err(_) => return fail(SolverStatus::NumericalError),
+            };
+            match DefaultSolver::new(&p, &q, &a, &bv, &cones, settings) {
+                Ok(s) => *cached = Some(s),
+                Err(_) => {
+                    *cached = None;
+                    return fail(SolverStatus::NumericalError);
+                }
+            }
+        }
+        let Some(solver) = cached.as_mut() else { return fail(SolverStatus::NumericalError) };
         solver.solve();
         let sol = &solver.solution;
         let mut lambda = vec![0.0; m];

@@ -2,7 +2,7 @@
 //! slacks for inconsistent linearisations and KKT-based termination.
 
 use super::psd::clip_block;
-use super::qp::{Bounds, QpResult, QpStructure};
+use super::qp::{Bounds, QpOptions, QpResult, QpStructure};
 use super::Nlp;
 use clarabel::solver::SolverStatus;
 use serde::{Deserialize, Serialize};
@@ -63,6 +63,16 @@ pub struct SqpSettings {
     pub infeasible_iter: usize,
     /// Clarabel iteration limit per QP (default 100).
     pub qp_max_iter: u32,
+    /// Clarabel's sparse LDL^T: "qdldl", "faer" (supernodal, faster on the dense LGR
+    /// interval blocks) or "auto" (default "faer").
+    pub qp_linear_solver: String,
+    /// Re-use the Clarabel solver between SQP iterations through its data-update interface
+    /// (same sparsity; skips the symbolic analysis; keeps the first QP's equilibration)
+    /// (default true).
+    pub qp_reuse: bool,
+    /// Clarabel's iterative refinement of the KKT solves (default false: about 20 % faster
+    /// here with no change in the SQP iterates' quality).
+    pub qp_refine: bool,
     /// Print one line per iteration to stderr (default false).
     pub verbose: bool,
 }
@@ -88,6 +98,9 @@ impl Default for SqpSettings {
             elastic_weight: 1e4,
             infeasible_iter: 2,
             qp_max_iter: 100,
+            qp_linear_solver: "faer".to_string(),
+            qp_reuse: true,
+            qp_refine: false,
             verbose: false,
         }
     }
@@ -115,7 +128,7 @@ setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibilit
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
     acceptable_complementarity: f64, acceptable_iter: usize, hess_min_eig: f64, armijo: f64,
     backtrack: f64, min_step: f64, merit_memory: usize, penalty_init: f64, elastic_weight: f64,
-    infeasible_iter: usize, qp_max_iter: u32, verbose: bool);
+    infeasible_iter: usize, qp_max_iter: u32, qp_linear_solver: String, qp_reuse: bool, qp_refine: bool, verbose: bool);
 
 /// Primal and dual starting point (e.g. the previous MPC solution).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -331,13 +344,14 @@ impl SqpSolver {
             let tq = Instant::now();
             let remaining = (st.time_limit - elapsed).max(1e-3);
             let qp_time = if remaining.is_finite() { remaining } else { 1e6 };
-            let mut qp = plain.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, 0.0, qp_time, st.qp_max_iter);
+            let qo = QpOptions { time_limit: qp_time, max_iter: st.qp_max_iter, linear_solver: st.qp_linear_solver.clone(), reuse: st.qp_reuse, refine: st.qp_refine };
+            let mut qp = plain.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, 0.0, &qo);
             stats.qp_iterations += u64::from(qp.iterations);
             let mut elastic = false;
             if !matches!(qp.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
                 let eq = elastic_qp.get_or_insert_with(|| QpStructure::new(nlp, &b, true));
                 let rho = st.elastic_weight.max(10.0 * nu);
-                let q2: QpResult = eq.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, rho, qp_time, st.qp_max_iter);
+                let q2: QpResult = eq.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, rho, &qo);
                 stats.qp_iterations += u64::from(q2.iterations);
                 if !matches!(q2.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
                     let status = if matches!(q2.status, SolverStatus::MaxTime) {

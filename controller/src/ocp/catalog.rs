@@ -133,7 +133,7 @@ pub fn ch5_regions() -> Vec<Vec<(f64, f64)>> {
 
 /// Ch. 5 constant-speed 2-DoF problem at 20 m/s over [`ch5_regions`], target (150, 8) out of
 /// range, T_p in [3, 5] s (T_p,max = R_LIDAR / U_0 with R_LIDAR = 100 m, Table 5.2).
-pub fn ch5_three_region(degree: usize) -> Problem<ConstantSpeedOcp> {
+pub fn ch5_three_region(intervals: usize, degree: usize) -> Problem<ConstantSpeedOcp> {
     let u0 = 20.0;
     let target = Target { x: 150.0, y: 8.0, heading: None, in_range: false, sigma: 1.0 };
     let model = ConstantSpeedOcp::new(u0, target, (0.0, 0.0));
@@ -144,6 +144,7 @@ pub fn ch5_three_region(degree: usize) -> Problem<ConstantSpeedOcp> {
         .iter()
         .map(|r| {
             Phase::new(6, 1, degree)
+                .mesh(intervals, degree)
                 .params(region_rows(r))
                 .state_bounds(xl.clone(), xh.clone())
                 .control_bounds(ul.clone(), uh.clone())
@@ -170,7 +171,7 @@ pub fn ch6_regions() -> Vec<Vec<(f64, f64)>> {
 /// Ch. 6 variable-speed 3-DoF problem from 15 m/s over [`ch6_regions`], target (200, 0) out
 /// of range, end of the plan 95-100 m from the start (6.32), U(T_p) <= 20 m/s (6.31),
 /// T_p in [100/29, 100/5] s (6.10).
-pub fn ch6_four_region(degree: usize) -> Problem<VariableSpeedOcp> {
+pub fn ch6_four_region(intervals: usize, degree: usize) -> Problem<VariableSpeedOcp> {
     let target = Target { x: 200.0, y: 0.0, heading: None, in_range: false, sigma: 1.0 };
     let mut model = VariableSpeedOcp::new(target, (0.0, 0.0));
     model.u_threshold = 20.0;
@@ -181,6 +182,7 @@ pub fn ch6_four_region(degree: usize) -> Problem<VariableSpeedOcp> {
         .iter()
         .map(|r| {
             Phase::new(8, 2, degree)
+                .mesh(intervals, degree)
                 .params(region_rows(r))
                 .state_bounds(xl.clone(), xh.clone())
                 .control_bounds(ul.clone(), uh.clone())

@@ -206,7 +206,7 @@ fn perturbed_guess<M: OcpModel>(tr: &Transcription<M>, g: &Guess) -> Vec<f64> {
 
 #[test]
 fn dual_number_derivatives_match_finite_differences_ch5() {
-    let p = catalog::ch5_three_region(4);
+    let p = catalog::ch5_three_region(1, 4);
     let tr = Transcription::new(p.ocp).expect("ok");
     let x = perturbed_guess(&tr, &p.guess);
     check_derivatives(&tr, &x, 1e-5);
@@ -214,7 +214,7 @@ fn dual_number_derivatives_match_finite_differences_ch5() {
 
 #[test]
 fn dual_number_derivatives_match_finite_differences_ch6() {
-    let p = catalog::ch6_four_region(3);
+    let p = catalog::ch6_four_region(1, 3);
     let tr = Transcription::new(p.ocp).expect("ok");
     let x = perturbed_guess(&tr, &p.guess);
     check_derivatives(&tr, &x, 1e-5);
@@ -231,7 +231,7 @@ fn dual_number_derivatives_match_finite_differences_known_problems() {
 
 #[test]
 fn ch5_constant_speed_three_regions_solves() {
-    let (tr, r) = solve(catalog::ch5_three_region(10));
+    let (tr, r) = solve(catalog::ch5_three_region(2, 5));
     assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
     assert!(max_violation(&tr, &r.x) < 1e-7);
     let plan = tr.plan(&r.x);
@@ -240,7 +240,7 @@ fn ch5_constant_speed_three_regions_solves() {
 
 #[test]
 fn ch6_variable_speed_four_regions_solves_and_warm_starts() {
-    let (tr, r) = solve(catalog::ch6_four_region(8));
+    let (tr, r) = solve(catalog::ch6_four_region(1, 8));
     assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
     assert!(max_violation(&tr, &r.x) < 1e-7);
     // A warm start from the solution converges at once.
