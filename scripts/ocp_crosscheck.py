@@ -336,8 +336,13 @@ def main():
         if not good and viol_o <= 1e-7 and rel_eval <= 1e-9:
             # Different local optima from the same guess? Start IPOPT at our solution: if it
             # stays there, our point is a KKT point of the very same NLP.
-            pol = solver(x0=spec["ours"]["x"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
+            popts = dict(opts)
+            popts.update({"ipopt.bound_push": 1e-10, "ipopt.bound_frac": 1e-10, "ipopt.mu_init": 1e-7,
+                          "ipopt.slack_bound_push": 1e-10, "ipopt.slack_bound_frac": 1e-10})
+            polisher = ca.nlpsol("p", "ipopt", {"x": w, "f": obj, "g": g}, popts)
+            pol = polisher(x0=spec["ours"]["x"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
             rel_pol = abs(f_ours - float(pol["f"])) / max(abs(float(pol["f"])), 1e-8)
+            note = f"MISMATCH (IPOPT from our point: J={float(pol['f']):.10e}, {polisher.stats()['return_status']})"
             if rel_pol <= 1e-6:
                 note = (f"LOCAL-OPTIMUM: IPOPT from our point agrees (rel {rel_pol:.1e}); "
                         f"ours is {'lower' if f_ours < f_ip else 'higher'}")

@@ -43,7 +43,7 @@ pub struct SqpSettings {
     pub acceptable_complementarity: f64,
     /// ... held for this many consecutive iterations (default 10).
     pub acceptable_iter: usize,
-    /// Smallest eigenvalue kept in each Hessian block (default 1e-8).
+    /// Smallest eigenvalue kept in each Hessian block (default 1e-6).
     pub hess_min_eig: f64,
     /// Armijo constant (default 1e-4).
     pub armijo: f64,
@@ -89,7 +89,7 @@ impl Default for SqpSettings {
             acceptable_feasibility: 1e-6,
             acceptable_complementarity: 1e-4,
             acceptable_iter: 10,
-            hess_min_eig: 1e-8,
+            hess_min_eig: 1e-6,
             armijo: 1e-4,
             backtrack: 0.5,
             min_step: 1e-8,
@@ -437,6 +437,9 @@ impl SqpSolver {
                 None => return finish(Status::NumericalFailure, x, ev.f, lambda, zb, stats),
             }
             stats.time_eval += te.elapsed().as_secs_f64();
+            if st.verbose {
+                eprintln!("    step alpha={alpha:.3e} elastic={elastic} qp_iters={}", qp.iterations);
+            }
             x = xt;
             lambda = qp.lambda;
             zb = qp.zb;
