@@ -3,7 +3,7 @@
 //! hypothetical openings where there is no opening, Fig. 5.11) and the region sequence
 //! from SR to each TR by Dijkstra's algorithm.
 
-use super::geom::{point_in_polygon, segment_segment_distance, P2};
+use super::geom::{point_in_polygon, segments_intersect, P2};
 use super::reach::{ExtremeTrajectories, Pose};
 use super::region::SafeRegion;
 use serde::{Deserialize, Serialize};
@@ -95,7 +95,7 @@ fn segment_meets_polygon(a: P2, b: P2, poly: &[P2]) -> bool {
     if point_in_polygon(a, poly) || point_in_polygon(b, poly) {
         return true;
     }
-    (0..poly.len()).any(|i| segment_segment_distance(a, b, poly[i], poly[(i + 1) % poly.len()]) <= 0.0)
+    (0..poly.len()).any(|i| segments_intersect(a, b, poly[i], poly[(i + 1) % poly.len()]))
 }
 
 /// Terminal regions and what they were based on.

@@ -142,12 +142,27 @@ pub fn convex_partition_with(p: &[P2], extra: &[usize]) -> Option<Vec<Vec<usize>
     }
     let dg = diagonals(p, &reflex, extra);
     let chord = |i: usize, j: usize| j == i + 1 || dg.ok(i, j);
+    // Unit directions and lengths of all vertex pairs: the turn tests of the programme
+    // become one cross product each.
+    let mut unit = vec![P2::default(); n * n];
+    let mut len = vec![0.0; n * n];
+    for a in 0..n {
+        for b in 0..n {
+            if a != b {
+                let u = p[b].minus(p[a]);
+                let l = u.norm();
+                len[a * n + b] = l;
+                unit[a * n + b] = if l > 0.0 { u.scale(1.0 / l) } else { u };
+            }
+        }
+    }
+    let turn = |a: usize, b: usize, c: usize| unit[a * n + b].cross(unit[b * n + c]);
     // Cost of using chord (a, b) as a side of a piece: the sub-polygon below it, plus
     // the chord's own length if it is a diagonal.
     let side = |w: &[Cost], a: usize, b: usize| -> Cost {
         let c = w[a * n + b];
         if b > a + 1 {
-            Cost { pieces: c.pieces, len: c.len + p[a].dist(p[b]) }
+            Cost { pieces: c.pieces, len: c.len + len[a * n + b] }
         } else {
             c
         }
@@ -178,12 +193,11 @@ pub fn convex_partition_with(p: &[P2], extra: &[usize]) -> Option<Vec<Vec<usize>
             for pl in preds.iter_mut().take(m) {
                 pl.clear();
             }
-            let (vi, vj) = (p[i], p[j]);
             for &b in &succ[i] {
                 if b >= j {
                     break;
                 }
-                if turn_sin(vj, vi, p[b]) >= -TURN_TOL {
+                if turn(j, i, b) >= -TURN_TOL {
                     let cost = side(&w, i, b);
                     let s = b - i; // state (a = i, b)
                     if cost < d[s] {
@@ -198,7 +212,6 @@ pub fn convex_partition_with(p: &[P2], extra: &[usize]) -> Option<Vec<Vec<usize>
             let mut best = INF;
             let mut best_a = usize::MAX;
             for b in (i + 1)..j {
-                let vb = p[b];
                 let pl = std::mem::take(&mut preds[b - i]);
                 for &a in &pl {
                     let a = a as usize;
@@ -207,16 +220,15 @@ pub fn convex_partition_with(p: &[P2], extra: &[usize]) -> Option<Vec<Vec<usize>
                     if !cur.finite() {
                         continue;
                     }
-                    let va = p[a];
                     for &c in &succ[b] {
                         if c > j {
                             break;
                         }
-                        if turn_sin(va, vb, p[c]) < -TURN_TOL {
+                        if turn(a, b, c) < -TURN_TOL {
                             continue;
                         }
                         if c == j {
-                            if turn_sin(vb, vj, vi) >= -TURN_TOL {
+                            if turn(b, j, i) >= -TURN_TOL {
                                 let tot = cur.plus(side(&w, b, j));
                                 if tot < best {
                                     best = tot;
