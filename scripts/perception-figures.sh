@@ -21,6 +21,6 @@ ex=$out/example.toml
   --title "Fig. 4.7: polar regions of the sequences and their annular sectors (eq. 4.3)"
 "$agv" scan --scenario ch5-tc2 --pose 5,150,95 --svg "$out/fig5-9-dense-field.svg" --json "$out/fig5-9-dense-field.json" \
   --title "Fig. 5.9: several feasible openings in the 50-obstacle field (ch5-tc2)"
-"$agv" scan --scenario ch5-tc3 --pose 10,0,0 --svg "$out/fig5-11-lane-change.svg" \
+"$agv" scan --scenario ch5-tc3 --pose 20,1,8 --svg "$out/fig5-11-lane-change.svg" \
   --title "Fig. 5.11: lane change: no opening, terminal regions from hypothetical openings (ch5-tc3)"
 echo "figures written to $out/"

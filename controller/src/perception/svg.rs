@@ -81,9 +81,12 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
     let o = p.scan.origin;
     let r = p.scan.range;
     let h = p.pose.psi;
-    // World box: the half disc of the scan plus padding.
-    let mut pts: Vec<P2> = (0..=36).map(|i| o.plus(P2::polar(h - std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * i as f64 / 36.0).scale(r))).collect();
+    // World box: what the scan covers (ray end points and the LIDAR) plus padding.
+    let mut pts: Vec<P2> = (0..p.scan.len()).map(|i| p.scan.point(i)).collect();
     pts.push(o);
+    if p.scan.is_empty() {
+        pts.push(o.plus(P2::polar(h).scale(r)));
+    }
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for q in &pts {
         x0 = x0.min(q.x);
@@ -91,7 +94,7 @@ pub fn render(p: &Perception, obstacles: &[Vec<P2>], title: &str, opt: &SvgOptio
         x1 = x1.max(q.x);
         y1 = y1.max(q.y);
     }
-    let pad = opt.padding.max(0.02 * r);
+    let pad = opt.padding.max(0.04 * (x1 - x0).max(y1 - y0));
     let (x0, y0, x1, y1) = (x0 - pad, y0 - pad, x1 + pad, y1 + pad);
     let k = opt.width_px / (x1 - x0).max(1e-6);
     let v = View { x0, y1, k };
