@@ -222,3 +222,46 @@ pub fn run(args: &ScanArgs) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cli_scan_writes_svg_and_json_with_the_listed_fields() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let (svg, js) = (dir.path().join("s.svg"), dir.path().join("s.json"));
+        let args = ScanArgs {
+            scenario: "ch5-tc2".into(),
+            pose: Some("5,150,95".into()),
+            speed: None,
+            partition: None,
+            speed_mode: None,
+            margin: None,
+            seed: None,
+            svg: Some(svg.clone()),
+            json: Some(js.clone()),
+            title: None,
+            layers: "rays,safe,margin,regions,sequences,trajectories,annular".into(),
+            width: 800.0,
+        };
+        run(&args).expect("scan runs");
+        assert!(std::fs::read_to_string(&svg).expect("svg").starts_with("<svg"));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&js).expect("json")).expect("valid json");
+        for key in [
+            "obstacles", "margin", "safe_polygon", "margin_polygon", "regions", "adjacency", "start_region",
+            "terminal_regions", "sequences", "partition",
+        ] {
+            assert!(v.get(key).is_some(), "missing {key}");
+        }
+        assert_eq!(v["partition"], "convex");
+        let r = &v["regions"][0];
+        assert!(r["kind"] == "OP" || r["kind"] == "OB");
+        assert_eq!(r["halfplanes"][0].as_array().map(|a| a.len()), Some(3));
+        assert!(parse_pose("1,2", 90.0).is_ok());
+        assert!(parse_pose("1,2,x", 90.0).is_err());
+        assert!(parse_pose("1", 90.0).is_err());
+        let bad = ScanArgs { pose: Some("nan,0".into()), ..args };
+        assert!(run(&bad).is_err());
+    }
+}
