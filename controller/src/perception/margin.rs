@@ -62,7 +62,7 @@ pub fn expand_openings(poly: &BoundaryPolygon, d: f64) -> BoundaryPolygon {
             }
         }
     }
-    // The step vertices above add a connecting edge; give it the kind of the moved edge.
+    // A step (a1 -> b0) between parallel neighbours carries the kind of the edge before it.
     let mut out = BoundaryPolygon { vertices, kinds };
     out.dedup(1e-9);
     out
