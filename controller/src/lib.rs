@@ -12,6 +12,7 @@ pub mod cli;
 pub mod control;
 pub mod fmu;
 pub mod models;
+pub mod mpc;
 pub mod nlp;
 pub mod ocp;
 pub mod perception;

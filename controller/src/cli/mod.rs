@@ -6,6 +6,7 @@
 pub mod characterize;
 pub mod fmu;
 pub mod plot;
+pub mod run;
 pub mod scan;
 pub mod scenarios;
 
@@ -31,6 +32,8 @@ pub struct Cli {
 pub enum Command {
     /// Inspect and run FMI 2.0 Co-Simulation FMUs.
     Fmu(fmu::FmuArgs),
+    /// Run the constant-speed NLMPC in closed loop with the plant FMU (Ch. 5).
+    Run(run::RunArgs),
     /// Simulate one LIDAR scan and run the perception pipeline (Chapter 4).
     Scan(scan::ScanArgs),
     /// List the built-in scenarios.
@@ -70,6 +73,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Plot(args) => plot::run(args),
         Command::Characterize(args) => characterize::run(args),
         Command::Scan(args) => scan::run(&args),
+        Command::Run(args) => run::run(args),
         Command::Scenarios(args) => scenarios::run(&args),
     }
 }

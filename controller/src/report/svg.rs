@@ -134,7 +134,10 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
     let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" font-size="13" font-weight="bold">{}</text>"#, ox + ml, oy + mt - 8.0, esc(&panel.title));
     let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">{}</text>"#, ox + ml + 0.5 * pw, oy + h - 8.0, esc(&panel.x_label));
     let _ = writeln!(out, r#"<text transform="translate({:.1},{:.1}) rotate(-90)" font-size="12" text-anchor="middle">{}</text>"#, ox + 16.0, oy + mt + 0.5 * ph, esc(&panel.y_label));
-    let _ = writeln!(out, r#"<clipPath id="c{0:.0}_{1:.0}"><rect x="{0:.1}" y="{1:.1}" width="{2:.1}" height="{3:.1}"/></clipPath><g clip-path="url(#c{0:.0}_{1:.0})">"#, ox + ml, oy + mt, pw, ph);
+    // Clip ids unique in the process, so that figures can be composed into one document.
+    static CLIP_ID: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let id = CLIP_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let _ = writeln!(out, r#"<clipPath id="clip{id}"><rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}"/></clipPath><g clip-path="url(#clip{id})">"#, ox + ml, oy + mt, pw, ph);
     for poly in &panel.polygons {
         let pts: Vec<String> = poly.iter().map(|(x, y)| format!("{:.1},{:.1}", px(*x), py(*y))).collect();
         let _ = writeln!(out, r##"<polygon points="{}" fill="#9a9a9a" stroke="#555" stroke-width="0.8"/>"##, pts.join(" "));

@@ -24,6 +24,9 @@ pub struct PlantOutputs {
     /// Front-centre position [m] (eqs 2.31-2.32).
     pub x: f64,
     pub y: f64,
+    /// CoG position [m].
+    pub cog_x: f64,
+    pub cog_y: f64,
     /// Yaw [rad].
     pub psi: f64,
     /// Body-frame velocities [m/s] and yaw rate [rad/s].
@@ -41,8 +44,8 @@ pub struct PlantOutputs {
     pub brake_pressure: f64,
 }
 
-const OUTPUT_NAMES: [&str; 17] = [
-    "x", "y", "psi", "U", "V", "yaw_rate", "a_x", "a_y", "Fz_fl", "Fz_fr", "Fz_rl", "Fz_rr",
+const OUTPUT_NAMES: [&str; 19] = [
+    "x", "y", "X", "Y", "psi", "U", "V", "yaw_rate", "a_x", "a_y", "Fz_fl", "Fz_fr", "Fz_rl", "Fz_rr",
     "alpha_fl", "alpha_fr", "alpha_rl", "alpha_rr", "brake_pressure",
 ];
 const INPUT_NAMES: [&str; 4] = ["steering_angle", "throttle", "brake", "drive_torque"];
@@ -84,8 +87,8 @@ pub fn check_required(fmu: &Fmu) -> Result<()> {
 pub struct PlantFmu {
     inst: FmuInstance,
     input_vrs: [u32; 4],
-    output_vrs: [u32; 17],
-    buf: [f64; 17],
+    output_vrs: [u32; 19],
+    buf: [f64; 19],
     outputs: PlantOutputs,
     time: f64,
 }
@@ -107,11 +110,11 @@ impl PlantFmu {
         for (slot, n) in input_vrs.iter_mut().zip(INPUT_NAMES) {
             *slot = inst.value_reference(n, VarType::Real)?;
         }
-        let mut output_vrs = [0; 17];
+        let mut output_vrs = [0; 19];
         for (slot, n) in output_vrs.iter_mut().zip(OUTPUT_NAMES) {
             *slot = inst.value_reference(n, VarType::Real)?;
         }
-        let mut p = Self { inst, input_vrs, output_vrs, buf: [0.0; 17], outputs: PlantOutputs::default(), time: 0.0 };
+        let mut p = Self { inst, input_vrs, output_vrs, buf: [0.0; 19], outputs: PlantOutputs::default(), time: 0.0 };
         p.read()?;
         Ok(p)
     }
@@ -120,10 +123,10 @@ impl PlantFmu {
         self.inst.get_real_into(&self.output_vrs, &mut self.buf)?;
         let b = &self.buf;
         self.outputs = PlantOutputs {
-            x: b[0], y: b[1], psi: b[2], u: b[3], v: b[4], yaw_rate: b[5], a_x: b[6], a_y: b[7],
-            fz: [b[8], b[9], b[10], b[11]],
-            alpha: [b[12], b[13], b[14], b[15]],
-            brake_pressure: b[16],
+            x: b[0], y: b[1], cog_x: b[2], cog_y: b[3], psi: b[4], u: b[5], v: b[6], yaw_rate: b[7], a_x: b[8], a_y: b[9],
+            fz: [b[10], b[11], b[12], b[13]],
+            alpha: [b[14], b[15], b[16], b[17]],
+            brake_pressure: b[18],
         };
         Ok(())
     }

@@ -1,0 +1,59 @@
+//! `agv run`: one closed-loop run of the constant-speed NLMPC on the plant FMU (Ch. 5).
+
+use crate::characterize::Limits;
+use crate::fmu::Fmu;
+use crate::scenario::Scenario;
+use crate::sim::{closed_loop, results};
+use anyhow::{Context, Result};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `agv run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Built-in scenario name (see `agv scenarios`) or a scenario TOML file.
+    #[arg(long, default_value = "ch5-tc1")]
+    pub scenario: String,
+    /// Constant speed U_0 [m/s] [default: the scenario's].
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// LIDAR range R_LIDAR [m] [default: the scenario's].
+    #[arg(long)]
+    pub lidar_range: Option<f64>,
+    /// The plant FMU.
+    #[arg(long, default_value = "target/fmu/agv_plant.fmu")]
+    pub fmu: PathBuf,
+    /// Vehicle limits file [default: the committed characterisation of the plant].
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    /// Output directory [default: results/run/<scenario>-<speed>ms-<range>m].
+    #[arg(short, long)]
+    pub out: Option<PathBuf>,
+    /// Time-out [s] [default: 3 x straight-line time + 20 s].
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+}
+
+/// Run `agv run`.
+pub fn run(args: RunArgs) -> Result<()> {
+    let scenario = Scenario::load(&args.scenario)?;
+    let limits = match &args.limits {
+        Some(p) => Limits::read(p)?,
+        None => Limits::default_hmmwv(),
+    };
+    let fmu = Fmu::open(&args.fmu).with_context(|| format!("cannot open the plant FMU {} (build it with scripts/build-fmu.sh)", args.fmu.display()))?;
+    let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
+    if let Some(t) = args.time_limit {
+        cfg.time_limit = t;
+    }
+    let out = args.out.unwrap_or_else(|| PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range)));
+    log::info!("running {} at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s", cfg.scenario.name, cfg.speed, cfg.lidar_range, cfg.mpc.horizon_max, cfg.mpc.execution);
+    let res = closed_loop::run(&fmu, &cfg)?;
+    results::write(&res, &cfg, &out)?;
+    let s = &res.summary;
+    println!("{}: {:?} ({}) after {:.2} s; min clearance {:.2} m, min tire load {:.0} N; {} OCPs, median solve {:.1} ms, max {:.1} ms; {} fail-safe steps; {:.1}x real time",
+        s.scenario, s.outcome, s.ended_by, s.sim_time, s.min_clearance, s.min_tire_load, s.ocp_count, s.median_solve_ms, s.max_solve_ms, s.failsafe_count, s.real_time_factor);
+    println!("results: {}", out.display());
+    println!("plot:    {}", out.join("plot.png").display());
+    Ok(())
+}

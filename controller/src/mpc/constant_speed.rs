@@ -1,0 +1,251 @@
+//! The constant-speed NLMPC of Ch. 5: OCP (5.1)-(5.8) with the 2-DoF Pacejka model and
+//! longitudinal load transfer (5.9), cost (5.12) or (5.18), the terminal box (5.21) when the
+//! target is in range, the steering bound delta_max(U_0) (5.11) from the vehicle limits and
+//! the steering-rate bound; T_p,max = R_LIDAR / U_0 (5.27) and T_e = T_p,max / 15 (Table 5.2).
+
+use super::{SolveRecord, StepPlan};
+use crate::characterize::Limits;
+use crate::nlp::sqp::{SqpSettings, SqpSolver, Status, WarmStart};
+use crate::ocp::formulations::{vertex_mean, ConstantSpeedOcp, Target};
+use crate::ocp::{Ocp, Phase, Transcription};
+use crate::perception::{PartitionKind, Perception};
+use std::time::Instant;
+
+/// Settings of the constant-speed MPC (defaults of Table 5.2 for a given speed and range).
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Constant reference speed U_0 [m/s].
+    pub speed: f64,
+    /// Maximum prediction horizon T_p,max [s] (5.27).
+    pub horizon_max: f64,
+    /// Minimum prediction horizon [s].
+    pub horizon_min: f64,
+    /// Execution horizon T_e [s].
+    pub execution: f64,
+    /// Command sample [s].
+    pub sample: f64,
+    /// Steering bound delta_max(U_0) [rad] (5.11).
+    pub delta_max: f64,
+    /// Steering-rate bound [rad/s] (Table 5.2: 10 deg/s).
+    pub rate_max: f64,
+    /// Weights of Table 5.1.
+    pub w_psi: f64,
+    pub w_cf: f64,
+    pub w_delta: f64,
+    pub w_dt: f64,
+    /// Half-width of the terminal box (5.21) [m].
+    pub sigma: f64,
+    /// LGR points per phase.
+    pub degree: usize,
+    /// SQP settings (a time limit per solve, for the fail-safe).
+    pub sqp: SqpSettings,
+    /// Solve the sequences on this many threads (0: available cores).
+    pub threads: usize,
+}
+
+impl Settings {
+    /// Table 5.1/5.2 settings at speed `u0` with LIDAR range `r_lidar`, the steering limit
+    /// from `limits`.
+    pub fn thesis(u0: f64, r_lidar: f64, limits: &Limits) -> Self {
+        let tp = r_lidar / u0;
+        Self {
+            speed: u0,
+            horizon_max: tp,
+            horizon_min: 0.3 * tp,
+            execution: (tp / 15.0 / 0.05).round().max(1.0) * 0.05,
+            sample: 0.05,
+            delta_max: limits.delta_max(u0),
+            rate_max: 10f64.to_radians(),
+            w_psi: 1.0,
+            w_cf: 10.0,
+            w_delta: 0.1,
+            w_dt: 1e-4,
+            sigma: 5.0,
+            degree: 6,
+            sqp: SqpSettings::builder().time_limit(1.0).max_iter(100).build(),
+            threads: 0,
+        }
+    }
+}
+
+/// Vehicle state the MPC starts from: front-centre position, heading, lateral velocity,
+/// yaw rate and the present steering angle (the 2-DoF model's state, eqs 2.29-2.33).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State {
+    pub x: f64,
+    pub y: f64,
+    pub psi: f64,
+    pub v: f64,
+    pub r: f64,
+    pub delta: f64,
+}
+
+/// The MPC with its memory (the previous plan for the fail-safe and warm starts).
+pub struct ConstantSpeedMpc {
+    pub settings: Settings,
+    pub target: (f64, f64, Option<f64>),
+    pub r_lidar: f64,
+    previous: Option<StepPlan>,
+}
+
+/// The result of one OCP.
+struct Solved {
+    record: SolveRecord,
+    ok: bool,
+    path: Vec<(f64, f64)>,
+    steering: Vec<f64>,
+    horizon: f64,
+}
+
+impl ConstantSpeedMpc {
+    pub fn new(settings: Settings, target: (f64, f64, Option<f64>), r_lidar: f64) -> Self {
+        Self { settings, target, r_lidar, previous: None }
+    }
+
+    /// One MPC step at time `t` from `state` with the `perception` of that instant: the plan
+    /// and the records of every OCP solved.
+    pub fn step(&mut self, t: f64, state: &State, perception: &Perception) -> (StepPlan, Vec<SolveRecord>) {
+        let mut records = Vec::new();
+        let mut best = self.solve_sequences(t, state, perception, &perception.safe_region, &perception.graph, &mut records);
+        if best.is_none() {
+            // Fail-safe partition: the polar one (Sec. 4.4).
+            let (sr, g) = perception.repartition(PartitionKind::Polar);
+            best = self.solve_sequences(t, state, perception, &sr, &g, &mut records);
+        }
+        let plan = match best {
+            Some(s) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
+            None => {
+                let reason = if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
+                self.fallback(t, state, reason)
+            }
+        };
+        self.previous = Some(plan.clone());
+        (plan, records)
+    }
+
+    /// The rest of the previous plan (or the present steering held) when no OCP solved.
+    fn fallback(&self, t: f64, state: &State, reason: &str) -> StepPlan {
+        let s = &self.settings;
+        let n = (s.execution / s.sample).round() as usize;
+        match &self.previous {
+            Some(p) => {
+                let skip = ((t - p.t) / s.sample).round() as usize;
+                let mut steering: Vec<f64> = p.steering.iter().skip(skip).copied().collect();
+                let last = steering.last().copied().unwrap_or(state.delta);
+                steering.resize(n.max(steering.len()), last);
+                StepPlan { t, path: p.path.clone(), steering, horizon: (p.horizon - (t - p.t)).max(0.0), failsafe: Some(format!("{reason}: rest of the previous plan")) }
+            }
+            None => StepPlan { t, path: vec![(state.x, state.y)], steering: vec![state.delta; n], horizon: 0.0, failsafe: Some(format!("{reason}: steering held")) },
+        }
+    }
+
+    fn solve_sequences(
+        &self,
+        t: f64,
+        state: &State,
+        perception: &Perception,
+        sr: &crate::perception::SafeRegion,
+        graph: &crate::perception::RegionGraph,
+        records: &mut Vec<SolveRecord>,
+    ) -> Option<Solved> {
+        if graph.sequences.is_empty() {
+            return None;
+        }
+        let threads = if self.settings.threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { self.settings.threads };
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let results: Vec<std::sync::Mutex<Option<Solved>>> = graph.sequences.iter().map(|_| std::sync::Mutex::new(None)).collect();
+        std::thread::scope(|s| {
+            for _ in 0..threads.min(graph.sequences.len()).max(1) {
+                s.spawn(|| loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= graph.sequences.len() {
+                        break;
+                    }
+                    let seq = &graph.sequences[i];
+                    let r = self.solve_one(t, state, perception, sr, &seq.regions, seq.terminal);
+                    *results[i].lock().unwrap() = Some(r);
+                });
+            }
+        });
+        let mut best: Option<Solved> = None;
+        for r in results.into_iter().filter_map(|m| m.into_inner().unwrap()) {
+            records.push(r.record.clone());
+            if r.ok && best.as_ref().is_none_or(|b| r.record.objective < b.record.objective) {
+                best = Some(r);
+            }
+        }
+        best
+    }
+
+    fn solve_one(&self, t: f64, st: &State, perception: &Perception, sr: &crate::perception::SafeRegion, seq: &[usize], terminal: usize) -> Solved {
+        let s = &self.settings;
+        let started = Instant::now();
+        let (tx, ty, heading) = self.target;
+        let dist = ((tx - st.x).powi(2) + (ty - st.y).powi(2)).sqrt();
+        let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.sigma };
+        let mut model = ConstantSpeedOcp::new(s.speed, target, (st.x, st.y));
+        (model.w_psi, model.w_cf, model.w_delta, model.w_dt) = (s.w_psi, s.w_cf, s.w_delta, s.w_dt);
+        let inf = f64::INFINITY;
+        let (xl, xh) = (vec![-inf, -inf, -inf, -inf, -inf, -s.delta_max], vec![inf, inf, inf, inf, inf, s.delta_max]);
+        let x0 = [st.x, st.y, st.psi, st.v, st.r, st.delta.clamp(-s.delta_max, s.delta_max)];
+        let n = seq.len();
+        let mut phases = Vec::with_capacity(n);
+        for (k, &ri) in seq.iter().enumerate() {
+            let region = &sr.regions[ri];
+            let mut rows = Vec::with_capacity(3 * region.halfplanes.len());
+            for h in &region.halfplanes {
+                // The vehicle starts on the boundary of its start region (the LIDAR is a
+                // vertex of the scan polygon): relax a start-region row it violates by the
+                // violation plus 1 cm, so the initial node is feasible.
+                let viol = h.a * st.x + h.b * st.y - h.c;
+                let c = if k == 0 && viol > -0.01 { h.c + viol.max(0.0) + 0.01 } else { h.c };
+                rows.extend([h.a, h.b, c]);
+            }
+            phases.push(
+                Phase::new(6, 1, s.degree)
+                    .params(rows)
+                    .state_bounds(xl.clone(), xh.clone())
+                    .control_bounds(vec![-s.rate_max], vec![s.rate_max])
+                    .duration(0.05, s.horizon_max)
+                    .constrain_end(true),
+            );
+        }
+        let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(s.horizon_min.min(s.horizon_max), s.horizon_max);
+        // Guess: the straight line through the centroids of the later regions, at U_0, with
+        // the end point the terminal region's centroid pushed to the horizon's length.
+        let mut way: Vec<(f64, f64)> = seq.iter().skip(1).map(|&ri| {
+            let v: Vec<(f64, f64)> = sr.regions[ri].vertices.iter().map(|p| (p.x, p.y)).collect();
+            vertex_mean(&v)
+        }).collect();
+        if way.is_empty() {
+            let v: Vec<(f64, f64)> = sr.regions[seq[0]].vertices.iter().map(|p| (p.x, p.y)).collect();
+            way.push(vertex_mean(&v));
+        }
+        let length: f64 = std::iter::once((st.x, st.y)).chain(way.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt()).sum();
+        let t_guess = (length / s.speed).clamp(s.horizon_min.min(s.horizon_max), s.horizon_max);
+        let guess = ocp.model.polyline_guess(&x0, &way, vec![t_guess / n as f64; n]);
+        let fail = |status: String, started: Instant| Solved {
+            record: SolveRecord { t, terminal, regions: n, status, objective: f64::INFINITY, iterations: 0, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
+            ok: false, path: Vec::new(), steering: Vec::new(), horizon: 0.0,
+        };
+        let tr = match Transcription::new(ocp) {
+            Ok(tr) => tr,
+            Err(e) => return fail(format!("transcription: {e}"), started),
+        };
+        let xinit = match tr.initial_point(&guess) {
+            Ok(x) => x,
+            Err(e) => return fail(format!("guess: {e}"), started),
+        };
+        let res = SqpSolver::new(s.sqp.clone()).solve(&tr, &WarmStart { x: xinit, ..Default::default() });
+        let ok = matches!(res.status, Status::Converged | Status::Acceptable);
+        let plan = tr.plan(&res.x);
+        let nsteps = (plan.horizon() / s.sample).floor() as usize;
+        let steering: Vec<f64> = (0..=nsteps).map(|k| plan.sample(k as f64 * s.sample).0[5]).collect();
+        let path: Vec<(f64, f64)> = plan.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect();
+        let _ = perception;
+        Solved {
+            record: SolveRecord { t, terminal, regions: n, status: format!("{:?}", res.status), objective: res.objective, iterations: res.stats.iterations, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
+            ok, path, steering, horizon: plan.horizon(),
+        }
+    }
+}

@@ -1,0 +1,112 @@
+//! The files of a closed-loop run: `time_series.csv` (units in the header), `summary.json`,
+//! `scenario.json` (the resolved scenario), `solves.csv` (every OCP), `plans.json` and the
+//! figure `plot.svg` / `plot.png` (trajectory over the obstacles with the planned
+//! trajectories, steering with its bounds, speed, tire loads).
+
+use super::closed_loop::{RunConfig, RunResult};
+use crate::report::svg::{figure, Panel, Series};
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// The figure of a run.
+pub fn run_figure(res: &RunResult, cfg: &RunConfig) -> String {
+    let t: Vec<f64> = res.samples.iter().map(|s| s.t).collect();
+    let mut planned_x = Vec::new();
+    let mut planned_y = Vec::new();
+    for p in &res.plans {
+        for &(x, y) in &p.path {
+            planned_x.push(x);
+            planned_y.push(y);
+        }
+        planned_x.push(f64::NAN);
+        planned_y.push(f64::NAN);
+    }
+    let sc = &cfg.scenario;
+    let mut traj = Panel {
+        title: format!("{}: {:?}, U0 = {} m/s, R_LIDAR = {} m", sc.name, res.summary.outcome, cfg.speed, cfg.lidar_range),
+        x_label: "x [m]".into(),
+        y_label: "y [m]".into(),
+        series: vec![
+            Series::new("planned at each step", planned_x, planned_y).dashed(),
+            Series::new("driven (front centre)", res.samples.iter().map(|s| s.out.x).collect(), res.samples.iter().map(|s| s.out.y).collect()),
+            Series::new("target", vec![sc.target.x], vec![sc.target.y]).markers(),
+        ],
+        equal_aspect: true,
+        polygons: sc.obstacle_polygons().iter().map(|p| p.iter().map(|q| (q.x, q.y)).collect()).collect(),
+    };
+    if let Some(h) = sc.target.psi_deg {
+        let (s, c) = h.to_radians().sin_cos();
+        traj.series.push(Series::new("target heading", vec![sc.target.x - 10.0 * c, sc.target.x + 10.0 * c], vec![sc.target.y - 10.0 * s, sc.target.y + 10.0 * s]));
+    }
+    let dm = cfg.mpc.delta_max.to_degrees();
+    let (t0, t1) = (0.0, t.last().copied().unwrap_or(1.0));
+    let steer = Panel {
+        title: "Road-wheel steering angle".into(),
+        x_label: "time [s]".into(),
+        y_label: "delta [deg]".into(),
+        series: vec![
+            Series::new("command", t.clone(), res.samples.iter().map(|s| s.steering.to_degrees()).collect()),
+            Series::new(format!("+/- delta_max = {dm:.2} deg"), vec![t0, t1, f64::NAN, t0, t1], vec![dm, dm, f64::NAN, -dm, -dm]).dashed(),
+        ],
+        ..Default::default()
+    };
+    let speed = Panel {
+        title: "Longitudinal speed".into(),
+        x_label: "time [s]".into(),
+        y_label: "U [m/s]".into(),
+        series: vec![Series::new("", t.clone(), res.samples.iter().map(|s| s.out.u).collect())],
+        ..Default::default()
+    };
+    let names = ["Fz_fl", "Fz_fr", "Fz_rl", "Fz_rr"];
+    let mut loads: Vec<Series> = (0..4).map(|i| Series::new(names[i], t.clone(), res.samples.iter().map(|s| s.out.fz[i]).collect())).collect();
+    loads.push(Series::new(format!("{} N", cfg.soft_load), vec![t0, t1], vec![cfg.soft_load; 2]).dashed());
+    let loads = Panel { title: "Tire vertical loads".into(), x_label: "time [s]".into(), y_label: "F_z [N]".into(), series: loads, ..Default::default() };
+    // The trajectory on the left, the three time series stacked on the right.
+    let left = figure(&format!("Closed loop: constant-speed NLMPC on the 14-DoF plant FMU ({})", sc.name), &[traj], 1, 700.0, 900.0);
+    let right = figure("", &[steer, speed, loads], 1, 620.0, 300.0);
+    let body = |svg: &str| svg.lines().skip(1).collect::<Vec<_>>().join("\n").replace("</svg>", "");
+    let mut out = String::from(r##"<svg xmlns="http://www.w3.org/2000/svg" width="1320" height="930" viewBox="0 0 1320 930" font-family="DejaVu Sans, Arial, sans-serif"><rect width="100%" height="100%" fill="#fafafa"/>"##);
+    out.push_str(&format!("<g>{}</g><g transform=\"translate(700,0)\">{}</g></svg>\n", body(&left), body(&right)));
+    out
+}
+
+/// Write every file of a run into `dir`.
+pub fn write(res: &RunResult, cfg: &RunConfig, dir: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut written = Vec::new();
+    let mut put = |name: &str, bytes: Vec<u8>| -> Result<()> {
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).with_context(|| format!("cannot write {}", p.display()))?;
+        written.push(p);
+        Ok(())
+    };
+    let mut s = String::from("t [s],x [m],y [m],X [m],Y [m],psi [rad],U [m/s],V [m/s],yaw_rate [rad/s],a_x [m/s2],a_y [m/s2],steering_angle [rad],drive_torque [N.m],Fz_fl [N],Fz_fr [N],Fz_rl [N],Fz_rr [N],clearance [m]\n");
+    for r in &res.samples {
+        let o = &r.out;
+        s.push_str(&format!("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.t, o.x, o.y, o.cog_x, o.cog_y, o.psi, o.u, o.v, o.yaw_rate, o.a_x, o.a_y, r.steering, r.drive_torque, o.fz[0], o.fz[1], o.fz[2], o.fz[3], r.clearance));
+    }
+    put("time_series.csv", s.into_bytes())?;
+    put("summary.json", serde_json::to_vec_pretty(&res.summary)?)?;
+    let sc = &cfg.scenario;
+    let obstacles: Vec<Vec<[f64; 2]>> = sc.obstacle_polygons().iter().map(|p| p.iter().map(|q| [q.x, q.y]).collect()).collect();
+    let scenario = serde_json::json!({
+        "name": sc.name,
+        "description": sc.description,
+        "start": { "x": sc.start.x, "y": sc.start.y, "psi_deg": sc.start.psi_deg, "speed": cfg.speed },
+        "target": { "x": sc.target.x, "y": sc.target.y, "heading": sc.target.psi_deg },
+        "lidar": { "range": cfg.lidar_range, "resolution_deg": sc.lidar.resolution_deg, "noise": sc.lidar.noise, "seed": sc.lidar.seed },
+        "safety_margin": sc.params.safety_margin,
+        "obstacles": obstacles,
+    });
+    put("scenario.json", serde_json::to_vec_pretty(&scenario)?)?;
+    let mut s = String::from("t [s],terminal_region,regions,status,objective,iterations,solve_ms [ms]\n");
+    for r in &res.solves {
+        s.push_str(&format!("{},{},{},{},{},{},{}\n", r.t, r.terminal, r.regions, r.status, r.objective, r.iterations, r.solve_ms));
+    }
+    put("solves.csv", s.into_bytes())?;
+    put("plans.json", serde_json::to_vec(&res.plans)?)?;
+    let svg = run_figure(res, cfg);
+    put("plot.png", crate::report::png::svg_to_png(&svg, 1.0)?)?;
+    put("plot.svg", svg.into_bytes())?;
+    Ok(written)
+}
