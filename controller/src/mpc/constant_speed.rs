@@ -20,7 +20,7 @@ pub struct Settings {
     pub horizon_max: f64,
     /// Minimum prediction horizon [s].
     pub horizon_min: f64,
-    /// Execution horizon T_e [s].
+    /// Execution horizon T_e [s] (a multiple of the plant's 0.01 s communication step).
     pub execution: f64,
     /// Command sample [s].
     pub sample: f64,
@@ -52,7 +52,7 @@ impl Settings {
             speed: u0,
             horizon_max: tp,
             horizon_min: 0.3 * tp,
-            execution: (tp / 15.0 / 0.05).round().max(1.0) * 0.05,
+            execution: (tp / 15.0 / 0.01).round().max(1.0) * 0.01,
             sample: 0.05,
             delta_max: limits.delta_max(u0),
             rate_max: 10f64.to_radians(),

@@ -10,7 +10,7 @@ use crate::control::speed_hold::SpeedHold;
 use crate::fmu::Fmu;
 use crate::mpc::constant_speed::{ConstantSpeedMpc, Settings as MpcSettings, State};
 use crate::mpc::{SolveRecord, StepPlan};
-use crate::perception::{perceive, Pose};
+use crate::perception::{perceive, perceive_scan, Pose, TerminalMode};
 use crate::scenario::Scenario;
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -171,7 +171,14 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         if t >= next_mpc - 1e-9 {
             lidar.seed = sc.lidar.seed.wrapping_add(step_index);
             step_index += 1;
-            let perception = perceive(&field, Pose::new(o.x, o.y, o.psi), cfg.speed, &lidar, &params);
+            let pose = Pose::new(o.x, o.y, o.psi);
+            let mut perception = perceive(&field, pose, cfg.speed, &lidar, &params);
+            if perception.graph.sequences.is_empty() && perception.graph.start_region.is_some() {
+                // At low speed the extreme trajectories at the steering limit can curl up inside
+                // the scan and meet no opening (Fig. 4.6 assumes they leave it): then every
+                // opening is a terminal region, as at variable speed.
+                perception = perceive_scan(&perception.scan, pose, &params, TerminalMode::VariableSpeed);
+            }
             let state = State { x: o.x, y: o.y, psi: o.psi, v: o.v, r: o.yaw_rate, delta: steer };
             let (plan, recs) = mpc.step(t, &state, &perception);
             commands = plan.steering.clone();
