@@ -32,7 +32,12 @@ pub struct RunConfig {
     pub time_limit: f64,
     /// Tire load below which a run is a soft lift-off [N].
     pub soft_load: f64,
-    /// Footprint clearance below which a run is a soft collision [m].
+    /// Clearance of the front-centre point below which the run is a collision [m]: half the
+    /// vehicle width, the front corners touch. (The thesis plans for the front-centre point
+    /// and lets the safety margin l_SM stand for the body.)
+    pub collision_clearance: f64,
+    /// Clearance below which a run is a soft collision (inside the margin) [m]: 0.8 l_SM,
+    /// leaving 20 % for LIDAR noise, simplification and corner cutting between nodes.
     pub soft_clearance: f64,
     /// Heading error at the target that makes the task incomplete [deg].
     pub heading_tolerance_deg: f64,
@@ -48,9 +53,11 @@ impl RunConfig {
         let dist = ((scenario.target.x - scenario.start.x).powi(2) + (scenario.target.y - scenario.start.y).powi(2)).sqrt();
         Self {
             time_limit: 3.0 * dist / speed + 20.0,
-            scenario, speed, lidar_range, mpc, dt: 0.01,
+            collision_clearance: 0.5 * geometry::WIDTH,
+            soft_clearance: 0.8 * scenario.params.safety_margin,
+            scenario,
+            speed, lidar_range, mpc, dt: 0.01,
             soft_load: limits.steering_limit.min_tire_load,
-            soft_clearance: 1.0,
             heading_tolerance_deg: 10.0,
         }
     }
@@ -63,8 +70,10 @@ pub struct Sample {
     pub out: PlantOutputs,
     pub steering: f64,
     pub drive_torque: f64,
-    /// Footprint clearance to the nearest obstacle [m].
+    /// Clearance of the front-centre point to the nearest obstacle [m].
     pub clearance: f64,
+    /// Clearance of the vehicle footprint (4.57 m x 2.16 m) [m].
+    pub footprint_clearance: f64,
 }
 
 /// Outcome classes (DESIGN.md, Ch. 7.6).
@@ -100,7 +109,10 @@ pub struct Summary {
     pub curvature_integral: f64,
     pub average_speed: f64,
     pub min_tire_load: f64,
+    /// Minimum clearance of the front-centre point [m].
     pub min_clearance: f64,
+    /// Minimum clearance of the vehicle footprint [m] (0: the body touched an obstacle).
+    pub min_footprint_clearance: f64,
     pub heading_error_deg: Option<f64>,
     pub max_abs_steering_deg: f64,
     pub mpc_steps: usize,
@@ -192,9 +204,10 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         let torque = hold.update(cfg.speed, o.u, cfg.dt);
         let inputs = PlantInputs { steering_angle: steer, drive_torque: torque, ..Default::default() };
         let o = *plant.step(&inputs, cfg.dt).with_context(|| format!("plant step at t = {t:.2} s"))?;
-        let clearance = geometry::clearance(&obstacles, o.x, o.y, o.psi);
-        samples.push(Sample { t: plant.time(), out: o, steering: steer, drive_torque: torque, clearance });
-        if clearance <= 0.0 {
+        let clearance = geometry::point_clearance(&obstacles, (o.x, o.y));
+        let footprint_clearance = geometry::clearance(&obstacles, o.x, o.y, o.psi);
+        samples.push(Sample { t: plant.time(), out: o, steering: steer, drive_torque: torque, clearance, footprint_clearance });
+        if clearance < cfg.collision_clearance {
             ended_by = "collision".to_string();
             break;
         }
@@ -245,6 +258,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         average_speed: samples.iter().map(|s| s.out.u).sum::<f64>() / samples.len().max(1) as f64,
         min_tire_load: min_load,
         min_clearance: min_clear,
+        min_footprint_clearance: samples.iter().map(|s| s.footprint_clearance).fold(f64::INFINITY, f64::min),
         heading_error_deg,
         max_abs_steering_deg: samples.iter().map(|s| s.steering.abs()).fold(0.0, f64::max).to_degrees(),
         mpc_steps: plans.len(),

@@ -61,6 +61,20 @@ pub fn polygon_distance(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
     d
 }
 
+/// Distance from point `p` to the nearest obstacle, 0 inside one [m].
+pub fn point_clearance(obstacles: &[Vec<(f64, f64)>], p: (f64, f64)) -> f64 {
+    let mut d = f64::INFINITY;
+    for o in obstacles {
+        if inside(o, p) {
+            return 0.0;
+        }
+        for i in 0..o.len() {
+            d = d.min(seg_point(o[i], o[(i + 1) % o.len()], p));
+        }
+    }
+    d
+}
+
 /// Clearance of the footprint at (x, y, psi) to the nearest obstacle [m].
 pub fn clearance(obstacles: &[Vec<(f64, f64)>], x: f64, y: f64, psi: f64) -> f64 {
     let f = footprint(x, y, psi);
@@ -80,5 +94,8 @@ mod tests {
         // Beside it: 1.08 m half-width, square edge at y = -1 -> centre at y = -3 gives 0.92 m.
         assert!((clearance(&[square], 12.0, -3.0, 0.0) - 0.92).abs() < 1e-9);
         assert!(clearance(&[], 0.0, 0.0, 0.0).is_infinite());
+        let sq = vec![(10.0, -1.0), (12.0, -1.0), (12.0, 1.0), (10.0, 1.0)];
+        assert!((point_clearance(&[sq.clone()], (7.0, 0.0)) - 3.0).abs() < 1e-12);
+        assert_eq!(point_clearance(&[sq], (11.0, 0.0)), 0.0);
     }
 }

@@ -80,10 +80,10 @@ pub fn write(res: &RunResult, cfg: &RunConfig, dir: &Path) -> Result<Vec<PathBuf
         written.push(p);
         Ok(())
     };
-    let mut s = String::from("t [s],x [m],y [m],X [m],Y [m],psi [rad],U [m/s],V [m/s],yaw_rate [rad/s],a_x [m/s2],a_y [m/s2],steering_angle [rad],drive_torque [N.m],Fz_fl [N],Fz_fr [N],Fz_rl [N],Fz_rr [N],clearance [m]\n");
+    let mut s = String::from("t [s],x [m],y [m],X [m],Y [m],psi [rad],U [m/s],V [m/s],yaw_rate [rad/s],a_x [m/s2],a_y [m/s2],steering_angle [rad],drive_torque [N.m],Fz_fl [N],Fz_fr [N],Fz_rl [N],Fz_rr [N],clearance [m],footprint_clearance [m]\n");
     for r in &res.samples {
         let o = &r.out;
-        s.push_str(&format!("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.t, o.x, o.y, o.cog_x, o.cog_y, o.psi, o.u, o.v, o.yaw_rate, o.a_x, o.a_y, r.steering, r.drive_torque, o.fz[0], o.fz[1], o.fz[2], o.fz[3], r.clearance));
+        s.push_str(&format!("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.t, o.x, o.y, o.cog_x, o.cog_y, o.psi, o.u, o.v, o.yaw_rate, o.a_x, o.a_y, r.steering, r.drive_torque, o.fz[0], o.fz[1], o.fz[2], o.fz[3], r.clearance, r.footprint_clearance));
     }
     put("time_series.csv", s.into_bytes())?;
     put("summary.json", serde_json::to_vec_pretty(&res.summary)?)?;
