@@ -1,5 +1,6 @@
 //! Benchmark of the variable-speed 4-phase OCP (Ch. 6) solved by our SQP from the
-//! centroid-polyline guess (cold) and from its own solution (warm), on one core.
+//! centroid-polyline guess (cold) and, MPC-like, from the previous solution after the measured
+//! initial state moved (warm), on one core (Clarabel runs single-threaded).
 
 use agv::nlp::{SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::{catalog, Transcription};
@@ -18,8 +19,18 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("ocp");
     g.sample_size(20);
     g.bench_function("variable_speed_4phase_cold", |b| b.iter(|| black_box(solver.solve(&tr, black_box(&cold)))));
+    // MPC-like re-solve: the previous primal-dual solution as warm start for a problem whose
+    // measured initial state moved (0.3 m lateral, 1 deg heading, +0.2 m/s).
+    let p2 = catalog::ch6_four_region(1, 8);
+    let mut ocp2 = p2.ocp;
+    ocp2.initial_state[1] = Some(0.3);
+    ocp2.initial_state[2] = Some(1f64.to_radians());
+    ocp2.initial_state[3] = Some(15.2);
+    let Ok(tr2) = Transcription::new(ocp2) else { return };
     let warm = sol.warm_start();
-    g.bench_function("variable_speed_4phase_warm", |b| b.iter(|| black_box(solver.solve(&tr, black_box(&warm)))));
+    let r2 = solver.solve(&tr2, &warm);
+    eprintln!("ch6 4-phase warm re-solve: status {:?}, {} SQP iterations, {} QP iterations", r2.status, r2.stats.iterations, r2.stats.qp_iterations);
+    g.bench_function("variable_speed_4phase_warm_perturbed", |b| b.iter(|| black_box(solver.solve(&tr2, black_box(&warm)))));
     // Build + transcribe + guess, what the MPC pays per region sequence besides the solve.
     g.bench_function("variable_speed_4phase_transcribe", |b| {
         b.iter(|| {

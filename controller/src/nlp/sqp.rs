@@ -54,6 +54,9 @@ pub struct SqpSettings {
     /// Non-monotone merit memory: a step is compared to the largest of the last this many
     /// merit values (default 4; 1 is the monotone Armijo rule).
     pub merit_memory: usize,
+    /// Try a second-order correction when the full step is rejected (default false: on the
+    /// vehicle problems it costs more QP iterations than it saves).
+    pub second_order_correction: bool,
     /// Initial l1 penalty (default 1).
     pub penalty_init: f64,
     /// Weight of the elastic slacks when the QP linearisation is inconsistent (default 1e4).
@@ -94,6 +97,7 @@ impl Default for SqpSettings {
             backtrack: 0.5,
             min_step: 1e-8,
             merit_memory: 4,
+            second_order_correction: false,
             penalty_init: 1.0,
             elastic_weight: 1e4,
             infeasible_iter: 2,
@@ -127,7 +131,7 @@ macro_rules! setters {
 setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
     acceptable_complementarity: f64, acceptable_iter: usize, hess_min_eig: f64, armijo: f64,
-    backtrack: f64, min_step: f64, merit_memory: usize, penalty_init: f64, elastic_weight: f64,
+    backtrack: f64, min_step: f64, merit_memory: usize, second_order_correction: bool, penalty_init: f64, elastic_weight: f64,
     infeasible_iter: usize, qp_max_iter: u32, qp_linear_solver: String, qp_reuse: bool, qp_refine: bool, verbose: bool);
 
 /// Primal and dual starting point (e.g. the previous MPC solution).
@@ -158,6 +162,8 @@ pub struct SqpStats {
     pub iterations: usize,
     pub qp_iterations: u64,
     pub elastic_iterations: usize,
+    /// Accepted second-order-correction steps.
+    pub soc_steps: usize,
     pub solve_time: f64,
     /// Time in function and Jacobian evaluations (incl. line search) [s].
     pub time_eval: f64,
@@ -384,8 +390,8 @@ impl SqpSolver {
             } else {
                 infeasible_count = 0;
             }
-            let d = &qp.d;
-            let gd: f64 = ev.grad.iter().zip(d).map(|(g, d)| g * d).sum();
+            let d = qp.d.clone();
+            let gd: f64 = ev.grad.iter().zip(&d).map(|(g, d)| g * d).sum();
             let lam_max = qp.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             nu = nu.max(1.1 * lam_max);
             let pred = viol1 - viol_lin;
@@ -405,15 +411,46 @@ impl SqpSolver {
             let mut alpha = 1.0;
             let mut xt = vec![0.0; n];
             let mut accepted = false;
+            let mut soc_step: Option<QpResult> = None;
             while alpha >= st.min_step {
                 for j in 0..n {
                     xt[j] = (x[j] + alpha * d[j]).clamp(b.x_lo[j], b.x_hi[j].max(b.x_lo[j]));
                 }
                 if let Ok(ft) = nlp.eval(&xt, &mut cbuf) {
                     let phit = merit(ft, &cbuf);
-                    if phit <= phi_ref + st.armijo * alpha * dphi.min(0.0) || dphi.abs() <= 1e-14 * (1.0 + phi0.abs()) && phit <= phi0 + 1e-12 * (1.0 + phi0.abs()) {
+                    let armijo_ok = |phit: f64, alpha: f64| {
+                        phit <= phi_ref + st.armijo * alpha * dphi.min(0.0)
+                            || dphi.abs() <= 1e-14 * (1.0 + phi0.abs()) && phit <= phi0 + 1e-12 * (1.0 + phi0.abs())
+                    };
+                    if armijo_ok(phit, alpha) {
                         accepted = true;
                         break;
+                    }
+                    // Second-order correction (Nocedal & Wright, Sec. 18.3) after a rejected
+                    // full step that made the constraints worse: re-solve the QP with the
+                    // constraints shifted by their curvature along d, c(x + d) - J d.
+                    if alpha == 1.0 && st.second_order_correction && !elastic && violation(&cbuf, &b).0 > viol1 {
+                        let mut csoc = cbuf.clone();
+                        for (k, &(i, j)) in structure.iter().enumerate() {
+                            csoc[i] -= ev.jac[k] * d[j];
+                        }
+                        let qs = plain.solve(&blocks, &ev.grad, &csoc, &x, &ev.jac, &b, 0.0, &qo);
+                        stats.qp_iterations += u64::from(qs.iterations);
+                        if matches!(qs.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+                            let mut xs = vec![0.0; n];
+                            for j in 0..n {
+                                xs[j] = (x[j] + qs.d[j]).clamp(b.x_lo[j], b.x_hi[j].max(b.x_lo[j]));
+                            }
+                            let mut cs = vec![0.0; m];
+                            if let Ok(fs) = nlp.eval(&xs, &mut cs) {
+                                if armijo_ok(merit(fs, &cs), 1.0) {
+                                    xt = xs;
+                                    soc_step = Some(qs);
+                                    accepted = true;
+                                    break;
+                                }
+                            }
+                        }
                     }
                 }
                 alpha *= st.backtrack;
@@ -441,6 +478,11 @@ impl SqpSolver {
                 eprintln!("    step alpha={alpha:.3e} elastic={elastic} qp_iters={}", qp.iterations);
             }
             x = xt;
+            if let Some(qs) = soc_step {
+                stats.soc_steps += 1;
+                qp.lambda = qs.lambda;
+                qp.zb = qs.zb;
+            }
             lambda = qp.lambda;
             zb = qp.zb;
             let step_inf = d.iter().fold(0.0f64, |a, v| a.max(v.abs())) * alpha;
