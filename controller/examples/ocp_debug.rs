@@ -1,6 +1,7 @@
 //! Developer aid: solve one catalog problem with per-iteration output.
 //!
-//! `ocp_debug ch5|ch6|bd3 INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
+//! `ocp_debug ch5|ch6|bd3|warm INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
+//! (`QUIET=1` drops the per-iteration lines).
 use agv::nlp::{SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
@@ -31,6 +32,22 @@ fn main() {
     match arg(1) {
         Some("ch5") => run(catalog::ch5_three_region(i, d), settings),
         Some("bd3") => run(catalog::bryson_denham_three_phase(d), settings),
+        Some("warm") => {
+            // Cold solve, then an MPC-like re-solve after the initial state moved.
+            let p = catalog::ch6_four_region(i, d);
+            let g = p.guess.clone();
+            let mut ocp2 = p.ocp.clone();
+            let Ok(tr) = Transcription::new(p.ocp) else { return };
+            let Ok(x0) = tr.initial_point(&g) else { return };
+            let quiet = SqpSettings { verbose: false, ..settings.clone() };
+            let r = SqpSolver::new(quiet).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+            ocp2.initial_state[1] = Some(0.3);
+            ocp2.initial_state[2] = Some(1f64.to_radians());
+            ocp2.initial_state[3] = Some(15.2);
+            let Ok(tr2) = Transcription::new(ocp2) else { return };
+            let r2 = SqpSolver::new(settings).solve(&tr2, &r.warm_start());
+            eprintln!("{:?} J={:.12e} {:?}", r2.status, r2.objective, r2.stats);
+        }
         _ => run(catalog::ch6_four_region(i, d), settings),
     }
 }

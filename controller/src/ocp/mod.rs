@@ -4,6 +4,26 @@
 //! Build an [`Ocp`] from a model implementing [`OcpModel`] and one [`Phase`] per region of the
 //! sequence, transcribe it with [`Transcription::new`], pick an initial point with a [`Guess`],
 //! solve with [`crate::nlp::SqpSolver`], and read the result with [`Transcription::plan`].
+//!
+//! ```text
+//! let model = VariableSpeedOcp::new(target, (x0[0], x0[1]));          // or ConstantSpeedOcp
+//! let (xl, xh) = model.state_bounds();
+//! let (ul, uh) = model.control_bounds();
+//! let phases = regions.iter().map(|poly| Phase::new(8, 2, 8)          // nx, nu, LGR points
+//!         .mesh(1, 8)                                                  // intervals, points
+//!         .params(region_rows(poly))                                   // A x + B y <= C (4.2)
+//!         .state_bounds(xl.clone(), xh.clone())
+//!         .control_bounds(ul.clone(), uh.clone())
+//!         .duration(0.05, 20.0)).collect();
+//! let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(tp_min, tp_max);
+//! let tr = Transcription::new(ocp)?;
+//! let guess = tr.model().polyline_guess(&x0, &waypoints, durations); // or Guess::Rollout / previous plan.shifted_guess(te)
+//! let solver = SqpSolver::new(SqpSettings::default());
+//! let res = solver.solve(&tr, &WarmStart { x: tr.initial_point(&guess)?, ..Default::default() });
+//! match res.status { Status::Converged | Status::Acceptable => {}, _ => { /* fail-safe */ } }
+//! let plan = tr.plan(&res.x);                                          // plan.sample(t), plan.horizon()
+//! let next = solver.solve(&tr_next, &res.warm_start());               // same structure: primal + duals
+//! ```
 
 pub mod catalog;
 mod derivs;
