@@ -128,3 +128,50 @@ impl VariableSpeed3Dof {
         RearLoads { rl: base - dfy, rr: base + dfy }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settle_2dof(m: &ConstantSpeed2Dof, delta: f64) -> [f64; 6] {
+        let mut x = [0.0, 0.0, 0.0, 0.0, 0.0, delta];
+        let mut dx = [0.0; 6];
+        for _ in 0..20_000 {
+            m.dynamics(&x, &[0.0], &mut dx);
+            for i in 0..6 {
+                x[i] += 1e-3 * dx[i];
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn left_steer_turns_left_with_plausible_lateral_acceleration() {
+        let p = VehicleParams::default();
+        assert!(p.fz_f0() > p.fz_r0()); // targets.md: static F_z,f0 > F_z,r0
+        // M_s + 4 M_u = 2688.7 kg vs M_t = 2689 kg (Table 6.1)
+        assert!((p.fz_f0() + p.fz_r0() - p.mass * p.g).abs() < 5.0);
+        for tire in [LateralTire::Linear, LateralTire::Pacejka] {
+            let m = ConstantSpeed2Dof { tire, ..ConstantSpeed2Dof::new(20.0) };
+            let x = settle_2dof(&m, 2f64.to_radians());
+            let ay = 20.0 * x[4]; // steady state: V' = 0, a_y = U r
+            assert!(x[4] > 0.0 && x[1] > 0.0, "{tire:?}: r = {}", x[4]);
+            assert!(ay > 1.0 && ay < 0.8 * p.g, "{tire:?}: a_y = {ay}");
+        }
+    }
+
+    #[test]
+    fn rear_loads_shift_to_the_outer_wheel_and_with_acceleration() {
+        let m = VariableSpeed3Dof::default();
+        let fz_r0 = m.params.fz_r0();
+        // straight, no acceleration: half the static rear axle load each
+        let l = m.rear_loads(&[0.0, 0.0, 0.0, 15.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!((l.rl - 0.5 * fz_r0).abs() < 1e-9 && (l.rr - 0.5 * fz_r0).abs() < 1e-9);
+        // accelerating loads the rear axle (2.48)
+        let l = m.rear_loads(&[0.0, 0.0, 0.0, 15.0, 0.0, 0.0, 0.0, 2.0]);
+        assert!(l.rl + l.rr > fz_r0);
+        // left turn (positive yaw rate, front slip from positive steer): right wheel gains
+        let l = m.rear_loads(&[0.0, 0.0, 0.0, 15.0, 0.0, 0.1, 3f64.to_radians(), 0.0]);
+        assert!(l.rr > l.rl, "rl {} rr {}", l.rl, l.rr);
+    }
+}
