@@ -31,6 +31,13 @@ fn bench(c: &mut Criterion) {
     let r2 = solver.solve(&tr2, &warm);
     eprintln!("ch6 4-phase warm re-solve: status {:?}, {} SQP iterations, {} QP iterations", r2.status, r2.stats.iterations, r2.stats.qp_iterations);
     g.bench_function("variable_speed_4phase_warm_perturbed", |b| b.iter(|| black_box(solver.solve(&tr2, black_box(&warm)))));
+    let mpc = SqpSolver::new(SqpSettings::mpc());
+    let r3 = mpc.solve(&tr2, &warm);
+    eprintln!(
+        "ch6 4-phase warm re-solve, MPC tolerances: status {:?}, {} SQP iterations, J = {:.10e} (tight: {:.10e})",
+        r3.status, r3.stats.iterations, r3.objective, r2.objective
+    );
+    g.bench_function("variable_speed_4phase_warm_perturbed_mpc_tol", |b| b.iter(|| black_box(mpc.solve(&tr2, black_box(&warm)))));
     // Build + transcribe + guess, what the MPC pays per region sequence besides the solve.
     g.bench_function("variable_speed_4phase_transcribe", |b| {
         b.iter(|| {

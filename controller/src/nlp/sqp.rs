@@ -114,6 +114,12 @@ impl SqpSettings {
     pub fn builder() -> SqpSettingsBuilder {
         SqpSettingsBuilder(Self::default())
     }
+
+    /// Preset for MPC re-solves: stationarity 1e-4 and feasibility 1e-6 (a plan is executed
+    /// for T_e only and re-planned), the other fields as [`Default`].
+    pub fn mpc() -> Self {
+        Self { tol_stationarity: 1e-4, tol_feasibility: 1e-6, tol_complementarity: 1e-4, ..Self::default() }
+    }
 }
 
 /// Builder for [`SqpSettings`].
