@@ -1,28 +1,53 @@
-//! Developer aid: solve one catalog problem verbosely (`ocp_debug ch6 INTERVALS DEGREE`).
+//! Developer aid: solve one catalog problem with per-iteration output.
+//!
+//! `ocp_debug ch5|ch6|bd3|warm INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
+//! (`QUIET=1` drops the per-iteration lines).
 use agv::nlp::{SqpSettings, SqpSolver, WarmStart};
-use agv::ocp::{catalog, Transcription};
+use agv::ocp::catalog::{self, Problem};
+use agv::ocp::{OcpModel, Transcription};
+
+fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {
+    let g = p.guess.clone();
+    let Ok(tr) = Transcription::new(p.ocp) else { return };
+    let Ok(x0) = tr.initial_point(&g) else { return };
+    let r = SqpSolver::new(settings).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    eprintln!("{:?} J={:.12e} {:?}", r.status, r.objective, r.stats);
+}
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let i: usize = a.get(2).and_then(|v| v.parse().ok()).unwrap_or(1);
-    let d: usize = a.get(3).and_then(|v| v.parse().ok()).unwrap_or(8);
-    let p = if a.get(1).map(|s| s.as_str()) == Some("ch5") { None } else { Some(catalog::ch6_four_region(i, d)) };
-    let mem: usize = a.get(4).and_then(|v| v.parse().ok()).unwrap_or(4);
-    let pen: f64 = a.get(5).and_then(|v| v.parse().ok()).unwrap_or(1.0);
-    let me: f64 = a.get(6).and_then(|v| v.parse().ok()).unwrap_or(1e-8);
-    let settings = SqpSettings::builder().verbose(true).merit_memory(mem).penalty_init(pen).hess_min_eig(me).build();
-    if let Some(p) = p {
-        let g = p.guess.clone();
-        let Ok(tr) = Transcription::new(p.ocp) else { return };
-        let Ok(x0) = tr.initial_point(&g) else { return };
-        let r = SqpSolver::new(settings).solve(&tr, &WarmStart { x: x0, ..Default::default() });
-        eprintln!("{:?} {:?}", r.status, r.stats);
-    } else {
-        let p = catalog::ch5_three_region(i, d);
-        let g = p.guess.clone();
-        let Ok(tr) = Transcription::new(p.ocp) else { return };
-        let Ok(x0) = tr.initial_point(&g) else { return };
-        let r = SqpSolver::new(settings).solve(&tr, &WarmStart { x: x0, ..Default::default() });
-        eprintln!("{:?} {:?}", r.status, r.stats);
+    let arg = |k: usize| a.get(k).map(|s| s.as_str());
+    let i: usize = arg(2).and_then(|v| v.parse().ok()).unwrap_or(1);
+    let d: usize = arg(3).and_then(|v| v.parse().ok()).unwrap_or(8);
+    let mem: usize = arg(4).and_then(|v| v.parse().ok()).unwrap_or(4);
+    let pen: f64 = arg(5).and_then(|v| v.parse().ok()).unwrap_or(1.0);
+    let me: f64 = arg(6).and_then(|v| v.parse().ok()).unwrap_or(1e-6);
+    let settings = SqpSettings::builder()
+        .verbose(std::env::var("QUIET").is_err())
+        .merit_memory(mem)
+        .penalty_init(pen)
+        .hess_min_eig(me)
+        .max_iter(400)
+        .build();
+    match arg(1) {
+        Some("ch5") => run(catalog::ch5_three_region(i, d), settings),
+        Some("bd3") => run(catalog::bryson_denham_three_phase(d), settings),
+        Some("warm") => {
+            // Cold solve, then an MPC-like re-solve after the initial state moved.
+            let p = catalog::ch6_four_region(i, d);
+            let g = p.guess.clone();
+            let mut ocp2 = p.ocp.clone();
+            let Ok(tr) = Transcription::new(p.ocp) else { return };
+            let Ok(x0) = tr.initial_point(&g) else { return };
+            let quiet = SqpSettings { verbose: false, ..settings.clone() };
+            let r = SqpSolver::new(quiet).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+            ocp2.initial_state[1] = Some(0.3);
+            ocp2.initial_state[2] = Some(1f64.to_radians());
+            ocp2.initial_state[3] = Some(15.2);
+            let Ok(tr2) = Transcription::new(ocp2) else { return };
+            let r2 = SqpSolver::new(settings).solve(&tr2, &r.warm_start());
+            eprintln!("{:?} J={:.12e} {:?}", r2.status, r2.objective, r2.stats);
+        }
+        _ => run(catalog::ch6_four_region(i, d), settings),
     }
 }
