@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The main job, from a fresh clone: builds the plant FMU and the agv CLI, then runs the
-# open-loop manoeuvre of Table 3.1 (50 s sinusoidal steering, 2 deg at 0.2 Hz, 20 m/s,
-# torque mode with a constant wheel torque) through the FMU importer, and writes
-#   results/open-loop/inputs.csv       the input signal
-#   results/open-loop/time_series.csv  time and every plant output, units in the header
-#   results/open-loop/plot.svg         trajectory, speed, steering, accelerations, tire loads
+# The main job, from a fresh clone: builds the plant FMU and the agv CLI, then
+#  1. the closed loop of Chapter 5, test case 1 at 20 m/s (R_LIDAR 100 m): the constant-speed
+#     NLMPC drives the plant FMU through the obstacle field to the target, writing
+#     results/run/ch5-tc1-20ms-100m/{time_series.csv,summary.json,scenario.json,solves.csv,
+#     plans.json,plot.svg,plot.png};
+#  2. the open-loop manoeuvre of Table 3.1 (50 s sinusoidal steering, 2 deg at 0.2 Hz, 20 m/s,
+#     torque mode with a constant wheel torque) through the FMU importer, writing
+#     results/open-loop/{inputs.csv,time_series.csv,plot.svg,plot.png}.
 # Usage: scripts/run.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,6 +16,9 @@ fmu="$(scripts/build-fmu.sh | tail -n 1)"
 cargo build --release -p controller --bin agv >&2
 target_dir="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
 agv="$target_dir/release/agv"
+
+closed="$root/results/run/ch5-tc1-20ms-100m"
+"$agv" run --scenario ch5-tc1 --speed 20 --lidar-range 100 --fmu "$fmu" --out "$closed"
 
 out="$root/results/open-loop"
 mkdir -p "$out"
@@ -29,5 +34,6 @@ PY
     -p use_powertrain=false -p initial_speed=20 -o "$out/time_series.csv"
 "$agv" plot "$out/time_series.csv" --inputs "$out/inputs.csv" -o "$out/plot.svg" \
     --title "Open loop: 50 s sinusoidal steering (2 deg, 0.2 Hz) at 20 m/s, 14-DoF plant FMU"
-echo "results: $out/time_series.csv"
-echo "plot:    $out/plot.svg"
+echo "open loop:   $out/time_series.csv, $out/plot.png"
+echo "closed loop: $closed/summary.json"
+echo "plot:        $closed/plot.png"

@@ -32,6 +32,18 @@ pub struct RunArgs {
     /// Time-out [s] [default: 3 x straight-line time + 20 s].
     #[arg(long)]
     pub time_limit: Option<f64>,
+    /// Maximum prediction horizon T_p,max [s] [default: R_LIDAR / U_0, eq. 5.27].
+    #[arg(long)]
+    pub horizon_max: Option<f64>,
+    /// Execution horizon T_e [s] [default: T_p,max / 15, Table 5.2].
+    #[arg(long)]
+    pub execution: Option<f64>,
+    /// Cost weights w_psi,w_cf,w_delta,w_dt [default: Table 5.1: 1,10,0.1,1e-4].
+    #[arg(long, value_name = "W_PSI,W_CF,W_DELTA,W_DT")]
+    pub weights: Option<String>,
+    /// Wall-time budget of one OCP solve [s]; an over-budget solve falls back [default: 1].
+    #[arg(long)]
+    pub solve_budget: Option<f64>,
 }
 
 /// Run `agv run`.
@@ -45,6 +57,25 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
     if let Some(t) = args.time_limit {
         cfg.time_limit = t;
+    }
+    if let Some(t) = args.horizon_max {
+        anyhow::ensure!(t > 0.0, "--horizon-max must be positive");
+        cfg.mpc.horizon_max = t;
+        cfg.mpc.horizon_min = cfg.mpc.horizon_min.min(t);
+        cfg.mpc.execution = (t / 15.0 / 0.01).round().max(1.0) * 0.01;
+    }
+    if let Some(t) = args.execution {
+        anyhow::ensure!(t >= 0.01, "--execution must be at least 0.01 s");
+        cfg.mpc.execution = (t / 0.01).round() * 0.01;
+    }
+    if let Some(w) = &args.weights {
+        let v: Vec<f64> = w.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--weights {w}: expected four numbers"))?;
+        anyhow::ensure!(v.len() == 4 && v.iter().all(|x| x.is_finite() && *x >= 0.0), "--weights {w}: expected four non-negative numbers w_psi,w_cf,w_delta,w_dt");
+        (cfg.mpc.w_psi, cfg.mpc.w_cf, cfg.mpc.w_delta, cfg.mpc.w_dt) = (v[0], v[1], v[2], v[3]);
+    }
+    if let Some(b) = args.solve_budget {
+        anyhow::ensure!(b > 0.0, "--solve-budget must be positive");
+        cfg.mpc.sqp.time_limit = b;
     }
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range)));
     log::info!("running {} at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s", cfg.scenario.name, cfg.speed, cfg.lidar_range, cfg.mpc.horizon_max, cfg.mpc.execution);

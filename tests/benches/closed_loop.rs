@@ -1,0 +1,35 @@
+//! Benchmark (not a test): Chapter 5 test case 1 at 20 m/s with R_LIDAR = 100 m, the whole
+//! closed loop (plant FMU, LIDAR, perception, every OCP, speed hold), as the CLI runs it
+//! (with the 1 s per-solve budget). Reports the real-time factor (simulated / wall time);
+//! goal >= 10. The thesis's MATLAB was 10x slower than real time.
+//!
+//! Run: scripts/build-fmu.sh && cargo bench -p agv-tests --bench closed_loop
+
+use agv::characterize::Limits;
+use agv::fmu::Fmu;
+use agv::scenario::Scenario;
+use agv::sim::closed_loop::{self, RunConfig};
+use std::path::PathBuf;
+
+fn main() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/agv_plant.fmu");
+    let fmu = Fmu::open(&path).unwrap_or_else(|e| panic!("{}: {e}; run scripts/build-fmu.sh first", path.display()));
+    let runs = 3;
+    let mut rtf = Vec::new();
+    for threads in [1usize, 0] {
+        for _ in 0..runs {
+            let mut cfg = RunConfig::new(Scenario::load("ch5-tc1").unwrap(), Some(20.0), Some(100.0), &Limits::default_hmmwv());
+            cfg.mpc.threads = threads;
+            let r = closed_loop::run(&fmu, &cfg).unwrap();
+            let s = &r.summary;
+            println!("threads {}: {:?}, sim {:.2} s, wall {:.2} s, real-time factor {:.1}, {} OCPs, median {:.1} ms, p95 {:.1} ms, max {:.1} ms",
+                if threads == 0 { "all".to_string() } else { threads.to_string() }, s.outcome, s.sim_time, s.wall_time, s.real_time_factor, s.ocp_count, s.median_solve_ms, s.p95_solve_ms, s.max_solve_ms);
+            rtf.push((threads, s.real_time_factor));
+        }
+    }
+    for t in [1usize, 0] {
+        let mut v: Vec<f64> = rtf.iter().filter(|r| r.0 == t).map(|r| r.1).collect();
+        v.sort_by(f64::total_cmp);
+        println!("closed_loop ch5-tc1 20 m/s: median real-time factor {:.1} with {} thread(s)", v[v.len() / 2], if t == 0 { "all".to_string() } else { t.to_string() });
+    }
+}

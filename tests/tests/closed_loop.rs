@@ -1,0 +1,75 @@
+//! The constant-speed NLMPC in closed loop with the plant FMU (issue 6), the CI-sized
+//! subset of Chapter 5's test case 1 (the full list: scripts/ch5-cases.sh). The per-solve
+//! wall-time budget is lifted here so that the runs are deterministic on a loaded machine
+//! (the fail-safe on over-budget solves is exercised in the CLI runs).
+
+use agv::characterize::Limits;
+use agv::fmu::Fmu;
+use agv::scenario::Scenario;
+use agv::sim::closed_loop::{self, Outcome, RunConfig};
+use agv::sim::results;
+use std::path::PathBuf;
+
+fn plant_fmu() -> Fmu {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/agv_plant.fmu");
+    assert!(p.is_file(), "{} is missing: build it with scripts/build-fmu.sh (the test script does this)", p.display());
+    Fmu::open(&p).unwrap()
+}
+
+fn config(name: &str, speed: f64, range: f64) -> RunConfig {
+    let mut cfg = RunConfig::new(Scenario::load(name).unwrap(), Some(speed), Some(range), &Limits::default_hmmwv());
+    cfg.mpc.sqp.time_limit = f64::INFINITY;
+    cfg
+}
+
+fn check_success(name: &str, speed: f64, range: f64) -> closed_loop::RunResult {
+    let fmu = plant_fmu();
+    let cfg = config(name, speed, range);
+    let res = closed_loop::run(&fmu, &cfg).unwrap();
+    let s = &res.summary;
+    println!("{name} at {speed} m/s, R {range} m: {:?} ({}), T {:?} s, E_control {:.3}, I_curv {:.4}, min clearance {:.2} m, min Fz {:.0} N, {} OCPs, median {:.1} ms, {:.1}x real time",
+        s.outcome, s.ended_by, s.time_to_target, s.control_effort, s.curvature_integral, s.min_clearance, s.min_tire_load, s.ocp_count, s.median_solve_ms, s.real_time_factor);
+    assert_eq!(s.ended_by, "target reached", "{s:?}");
+    assert!(!matches!(s.outcome, Outcome::Collision | Outcome::WheelLiftOff | Outcome::Timeout), "{s:?}");
+    assert!(s.min_clearance > cfg.collision_clearance && s.min_tire_load > 0.0);
+    assert!(s.max_abs_steering_deg <= cfg.mpc.delta_max.to_degrees() + 1e-9, "steering bound violated");
+    assert!(s.ocp_count > 10 && s.mpc_steps > 10);
+    // Deterministic: the same run again gives the same trajectory.
+    let again = closed_loop::run(&fmu, &cfg).unwrap();
+    assert_eq!(again.samples.len(), res.samples.len());
+    assert!(again.samples.iter().zip(&res.samples).all(|(a, b)| a.out.x == b.out.x && a.out.y == b.out.y));
+    res
+}
+
+#[test]
+fn test_case_1_at_20_m_per_s_succeeds_and_writes_its_results() {
+    let res = check_success("ch5-tc1", 20.0, 100.0);
+    let cfg = config("ch5-tc1", 20.0, 100.0);
+    let dir = tempfile::tempdir().unwrap();
+    results::write(&res, &cfg, dir.path()).unwrap();
+    for f in ["time_series.csv", "summary.json", "scenario.json", "solves.csv", "plot.svg", "plot.png"] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+    let header = std::fs::read_to_string(dir.path().join("time_series.csv")).unwrap();
+    let header = header.lines().next().unwrap();
+    for col in ["t [s]", "x [m]", "y [m]", "X [m]", "Y [m]", "psi [rad]", "U [m/s]", "steering_angle [rad]", "Fz_fl [N]", "Fz_rr [N]"] {
+        assert!(header.contains(col), "{col} missing from {header}");
+    }
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+    for key in ["outcome", "time_to_target", "control_effort", "curvature_integral", "min_tire_load", "min_clearance", "heading_error_deg", "ocp_count", "median_solve_ms", "p95_solve_ms", "max_solve_ms", "failsafe_count", "real_time_factor"] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    let scenario: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("scenario.json")).unwrap()).unwrap();
+    assert!(scenario["obstacles"].as_array().unwrap().len() == 2 && scenario["target"]["x"].is_number());
+}
+
+#[test]
+fn test_case_1_at_15_m_per_s_succeeds() {
+    check_success("ch5-tc1", 15.0, 100.0);
+}
+
+#[test]
+fn an_unknown_scenario_is_a_clear_error() {
+    let e = format!("{:#}", Scenario::load("no-such-scenario").unwrap_err());
+    assert!(e.contains("no-such-scenario"), "{e}");
+}
