@@ -82,7 +82,8 @@ pub struct Prediction {
     pub r_min: Vec<f64>,
 }
 
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+/// Piecewise-linear interpolation of a table with increasing `xs`, held constant outside it.
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     if x <= xs[0] {
         return ys[0];
     }

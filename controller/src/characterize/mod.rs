@@ -133,12 +133,6 @@ fn bin_mean(data: impl Iterator<Item = (f64, f64)>, width: f64, lo: f64, hi: f64
     acc.into_iter().filter(|b| b.2 > 0).map(|b| (b.0 / b.2 as f64, b.1 / b.2 as f64)).collect()
 }
 
-fn interp_row(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let i = xs.iter().position(|&v| v >= x).unwrap_or(xs.len() - 1).max(1);
-    let w = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-    ys[i - 1] + w * (ys[i] - ys[i - 1])
-}
-
 /// Run the characterisation of `fmu`. `progress(done, total)` is called as work completes.
 pub fn run(fmu: &Fmu, settings: &Settings, command: &str, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<Characterization> {
     check_required(fmu)?;
@@ -268,7 +262,7 @@ pub fn run(fmu: &Fmu, settings: &Settings, command: &str, progress: &(dyn Fn(u64
     let steering_limit = limits::SteeringLimit { min_tire_load: settings.min_tire_load, ramp_rate_deg_s: settings.ramp_rate_deg_s, speeds: settings.speeds.clone(), delta_max_deg: delta_max.clone() };
     let mut turns = Vec::new();
     for &u in &settings.turn_speeds {
-        let d = interp_row(&settings.speeds, &delta_max, u).to_radians();
+        let d = limits::interp(&settings.speeds, &delta_max, u).to_radians();
         let (t, path) = manoeuvres::ninety_degree_turn(fmu, u, d)?;
         turns.push((u, t, path));
         tick(1);

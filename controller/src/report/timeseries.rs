@@ -66,7 +66,7 @@ impl Table {
                 continue;
             }
             let v = &other.columns[i];
-            let col = t.iter().map(|&x| interp(ot, v, x)).collect();
+            let col = t.iter().map(|&x| crate::characterize::limits::interp(ot, v, x)).collect();
             self.names.push(name.clone());
             self.units.push(other.units[i].clone());
             self.columns.push(col);
@@ -77,17 +77,6 @@ impl Table {
     /// The column called `name`.
     pub fn col(&self, name: &str) -> Option<&Vec<f64>> {
         self.names.iter().position(|n| n == name).map(|i| &self.columns[i])
-    }
-}
-
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    match xs.iter().position(|&v| v >= x) {
-        None => *ys.last().unwrap_or(&f64::NAN),
-        Some(0) => ys[0],
-        Some(i) => {
-            let w = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-            ys[i - 1] + w * (ys[i] - ys[i - 1])
-        }
     }
 }
 
