@@ -185,8 +185,7 @@ impl ConstantSpeedMpc {
         let started = Instant::now();
         let (tx, ty, heading) = self.target;
         let dist = ((tx - st.x).powi(2) + (ty - st.y).powi(2)).sqrt();
-        let target_in_range = dist <= self.r_lidar;
-        let target = Target { x: tx, y: ty, heading, in_range: target_in_range, sigma: s.sigma };
+        let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.sigma };
         let mut model = ConstantSpeedOcp::new(s.speed, target, (st.x, st.y));
         (model.w_psi, model.w_cf, model.w_delta, model.w_dt) = (s.w_psi, s.w_cf, s.w_delta, s.w_dt);
         let inf = f64::INFINITY;
@@ -214,10 +213,7 @@ impl ConstantSpeedMpc {
                     .constrain_end(true),
             );
         }
-        // Near the target the box (5.21) must be reachable: the lower horizon bound shrinks
-        // to half the time to the target at U_0.
-        let t_min = if target_in_range { s.horizon_min.min(0.5 * dist / s.speed).max(0.1) } else { s.horizon_min };
-        let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(t_min.min(s.horizon_max), s.horizon_max);
+        let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(s.horizon_min.min(s.horizon_max), s.horizon_max);
         // Guess: the straight line through the centroids of the later regions, at U_0, with
         // the end point the terminal region's centroid pushed to the horizon's length.
         let mut way: Vec<(f64, f64)> = seq.iter().skip(1).map(|&ri| {
@@ -229,7 +225,7 @@ impl ConstantSpeedMpc {
             way.push(vertex_mean(&v));
         }
         let length: f64 = std::iter::once((st.x, st.y)).chain(way.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt()).sum();
-        let t_guess = (length / s.speed).clamp(t_min.min(s.horizon_max), s.horizon_max);
+        let t_guess = (length / s.speed).clamp(s.horizon_min.min(s.horizon_max), s.horizon_max);
         let guess = ocp.model.polyline_guess(&x0, &way, vec![t_guess / n as f64; n]);
         let fail = |status: String, started: Instant| Solved {
             record: SolveRecord { t, terminal, regions: n, status, objective: f64::INFINITY, iterations: 0, solve_ms: started.elapsed().as_secs_f64() * 1e3 },

@@ -1,7 +1,8 @@
 //! The closed loop of Fig. 1.7 with the plant FMU: plant outputs -> LIDAR scan from the
 //! plant's pose -> perception -> constant-speed NLMPC -> steering commands at the command
 //! sample, with the wheel-torque speed hold (torque mode) at the communication step. The run
-//! ends at the target (within sigma), on collision, wheel lift-off or a time-out.
+//! ends at the target (within sigma), on collision, wheel lift-off, when the target is passed
+//! outside its box, or at the time-out.
 
 use super::geometry;
 use super::plant::{PlantConfig, PlantFmu, PlantInputs, PlantOutputs};
@@ -220,6 +221,13 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
             ended_by = "target reached".to_string();
             break;
         }
+        // Passed the target outside the box: the task cannot be completed any more (the
+        // constant-speed truck would circle back); end the run instead of timing out.
+        let (dx, dy) = (target.0 - o.x, target.1 - o.y);
+        if dx * o.psi.cos() + dy * o.psi.sin() < 0.0 && dx.hypot(dy) < 4.0 * sigma + geometry::LENGTH {
+            ended_by = "target missed".to_string();
+            break;
+        }
         if plant.time() >= cfg.time_limit {
             ended_by = "time-out".to_string();
             break;
@@ -235,6 +243,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         "collision" => Outcome::Collision,
         "wheel lift-off" => Outcome::WheelLiftOff,
         "time-out" => Outcome::Timeout,
+        "target missed" => Outcome::TaskIncomplete,
         _ if heading_error_deg.is_some_and(|e| e >= cfg.heading_tolerance_deg) => Outcome::TaskIncomplete,
         _ if min_clear < cfg.soft_clearance => Outcome::SoftCollision,
         _ if min_load < cfg.soft_load => Outcome::SoftLiftOff,
