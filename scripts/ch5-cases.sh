@@ -9,9 +9,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 fmu="$(scripts/build-fmu.sh | tail -n 1)"
-cargo build --release -p controller --bin agv >&2
-target_dir="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
-agv="$target_dir/release/agv"
+agv="$(scripts/build-agv.sh | tail -n 1)"
 out="$root/results/ch5"
 mkdir -p "$out"
 filter="${1:-}"

@@ -13,9 +13,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 fmu="$(scripts/build-fmu.sh | tail -n 1)"
-cargo build --release -p controller --bin agv >&2
-target_dir="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
-agv="$target_dir/release/agv"
+agv="$(scripts/build-agv.sh | tail -n 1)"
 
 closed="$root/results/run/ch5-tc1-20ms-100m"
 "$agv" run --scenario ch5-tc1 --speed 20 --lidar-range 100 --fmu "$fmu" --out "$closed"

@@ -128,6 +128,34 @@ pub fn wheel_centre_heights(g: &Geometry, s: &BodyState) -> [f64; 4] {
     h
 }
 
+/// Suspension compression rates x_susp' = w_u - w_s, eq. 2.14, with w_s the vertical
+/// velocity of the sprung corner.
+pub fn suspension_rates(g: &Geometry, s: &BodyState) -> [f64; 4] {
+    let mut r = [0.0; 4];
+    for i in 0..4 {
+        let w_s = s.w + s.p * g.y[i] - s.q * g.x_s[i];
+        r[i] = s.w_u[i] - w_s; // eq. 2.14
+    }
+    r
+}
+
+/// Time derivative of [`wheel_centre_heights`] (the tire deflection rate with the sign
+/// reversed), from the Cardan-angle rates (eqs 2.7-2.9), eq. 2.12 and eq. 2.14.
+pub fn wheel_centre_rates(g: &Geometry, s: &BodyState, x_susp_rate: &[f64; 4]) -> [f64; 4] {
+    let (sp, cp) = s.phi.sin_cos();
+    let (st, ct) = s.theta.sin_cos();
+    let dphi = s.p + (s.q * sp + s.r * cp) * st / ct;
+    let dtheta = s.q * cp - s.r * sp;
+    let dz = -s.u * st + s.v * sp * ct + s.w * cp * ct;
+    let mut h = [0.0; 4];
+    for i in 0..4 {
+        h[i] = dz - ct * dtheta * g.x_s[i] + (cp * ct * dphi - sp * st * dtheta) * g.y[i]
+            + (sp * ct * dphi + cp * st * dtheta) * (g.d0[i] - s.x_susp[i])
+            + cp * ct * x_susp_rate[i];
+    }
+    h
+}
+
 /// Vertical tire loads F_tz from deflection and deflection rate, never pulling (>= 0),
 /// given the wheel-centre heights and their rates.
 pub fn tire_loads(p: &Params, h: &[f64; 4], h_rate: &[f64; 4]) -> [f64; 4] {
@@ -141,7 +169,8 @@ pub fn tire_loads(p: &Params, h: &[f64; 4], h_rate: &[f64; 4]) -> [f64; 4] {
 
 /// Right-hand side of eqs 2.1-2.15 for the body given the tire forces. Returns the state
 /// derivative and the body-frame acceleration of the CoG (a_x, a_y).
-pub fn rates(p: &Params, g: &Geometry, s: &BodyState, f: &CornerForces) -> (BodyState, [f64; 2]) {
+/// `x_susp_rate` is [`suspension_rates`] of `s` (the caller has it from the tire loads).
+pub fn rates(p: &Params, g: &Geometry, s: &BodyState, f: &CornerForces, x_susp_rate: &[f64; 4]) -> (BodyState, [f64; 2]) {
     let m_t = p.m_total();
     let (sp, cp) = s.phi.sin_cos();
     let (st, ct) = s.theta.sin_cos();
@@ -170,13 +199,11 @@ pub fn rates(p: &Params, g: &Geometry, s: &BodyState, f: &CornerForces) -> (Body
     let a_x = (sum_fx - f_aero) / m_t + p.g * st; // du + q w - r v
     let a_y = sum_fy / m_t - p.g * sp * ct; // dv + r u - p w
 
-    // Suspension corner velocities, eq. 2.14, and spring/damper/jacking forces.
-    let mut d = BodyState { u: du, v: dv, ..Default::default() };
+    // Spring/damper and jacking forces.
+    let mut d = BodyState { u: du, v: dv, x_susp: *x_susp_rate, ..Default::default() };
     let mut f_s = [0.0; 4];
     let mut f_dz = [0.0; 4];
     for i in 0..4 {
-        let w_s = s.w + s.p * g.y[i] - s.q * g.x_s[i];
-        d.x_susp[i] = s.w_u[i] - w_s; // eq. 2.14
         f_s[i] = g.k[i] * s.x_susp[i] + g.b[i] * d.x_susp[i];
         f_dz[i] = -g.y[i].signum() * g.h_rc[i] / (0.5 * p.L_t) * fby[i];
     }

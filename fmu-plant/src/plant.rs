@@ -229,21 +229,11 @@ impl Plant {
         let g = &self.geometry;
         let inp = &self.inputs;
         let b = unpack_body(x);
-        let (sp, cp) = b.phi.sin_cos();
-        let (st, ct) = b.theta.sin_cos();
 
-        // Kinematic rates needed for the tire deflection rate (states only).
-        let dphi = b.p + (b.q * sp + b.r * cp) * st / ct;
-        let dtheta = b.q * cp - b.r * sp;
-        let dz = -b.u * st + b.v * sp * ct + b.w * cp * ct;
+        // Tire deflections and their rates (states only).
         let h = body::wheel_centre_heights(g, &b);
-        let mut h_rate = [0.0; 4];
-        for i in 0..4 {
-            let w_s = b.w + b.p * g.y[i] - b.q * g.x_s[i];
-            let dxs = b.w_u[i] - w_s;
-            h_rate[i] = dz - ct * dtheta * g.x_s[i] + (cp * ct * dphi - sp * st * dtheta) * g.y[i]
-                + (sp * ct * dphi + cp * st * dtheta) * (g.d0[i] - b.x_susp[i]) + cp * ct * dxs;
-        }
+        let x_susp_rate = body::suspension_rates(g, &b);
+        let h_rate = body::wheel_centre_rates(g, &b, &x_susp_rate);
         let fz = body::tire_loads(p, &h, &h_rate);
 
         // Brake (eqs 2.27-2.28) and drive torques.
@@ -251,15 +241,13 @@ impl Plant {
         let brake_cap = brake::brake_torque(p, v_brake);
         let pt = unpack_pt(x);
         let omega_mean = b.omega.iter().sum::<f64>() / 4.0;
-        let mut dpt = PowertrainState::default();
-        let drive_per_wheel = if self.start.use_powertrain {
+        // Per wheel: the driving torque and, in torque mode, a negative command as brake torque.
+        let (dpt, drive_per_wheel, torque_brake_cmd) = if self.start.use_powertrain {
             let (d, out) = powertrain::derivatives(p, &pt, inp.throttle, omega_mean, self.gear);
-            dpt = d;
-            out.tau_driving / 4.0
+            (d, out.tau_driving / 4.0, 0.0)
         } else {
-            inp.drive_torque.max(0.0) / 4.0
+            (PowertrainState::default(), inp.drive_torque.max(0.0) / 4.0, (-inp.drive_torque).max(0.0) / 4.0)
         };
-        let torque_brake_cmd = if !self.start.use_powertrain && inp.drive_torque < 0.0 { -inp.drive_torque / 4.0 } else { 0.0 };
 
         let mut f = CornerForces { fz, ..Default::default() };
         let mut dx = [0.0; NS];
@@ -289,7 +277,7 @@ impl Plant {
                 out.kappa[i] = k_eff;
             }
         }
-        let (db, acc) = body::rates(p, g, &b, &f);
+        let (db, acc) = body::rates(p, g, &b, &f, &x_susp_rate);
         pack_body(&db, &mut dx);
         dx[I_PT] = dpt.omega_engine;
         dx[I_PT + 1] = dpt.omega_turbine;

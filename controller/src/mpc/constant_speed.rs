@@ -109,11 +109,11 @@ impl ConstantSpeedMpc {
     /// and the records of every OCP solved.
     pub fn step(&mut self, t: f64, state: &State, perception: &Perception) -> (StepPlan, Vec<SolveRecord>) {
         let mut records = Vec::new();
-        let mut best = self.solve_sequences(t, state, perception, &perception.safe_region, &perception.graph, &mut records);
+        let mut best = self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut records);
         if best.is_none() {
             // Fail-safe partition: the polar one (Sec. 4.4).
             let (sr, g) = perception.repartition(PartitionKind::Polar);
-            best = self.solve_sequences(t, state, perception, &sr, &g, &mut records);
+            best = self.solve_sequences(t, state, &sr, &g, &mut records);
         }
         let plan = match best {
             Some(s) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
@@ -146,7 +146,6 @@ impl ConstantSpeedMpc {
         &self,
         t: f64,
         state: &State,
-        perception: &Perception,
         sr: &crate::perception::SafeRegion,
         graph: &crate::perception::RegionGraph,
         records: &mut Vec<SolveRecord>,
@@ -165,7 +164,7 @@ impl ConstantSpeedMpc {
                         break;
                     }
                     let seq = &graph.sequences[i];
-                    let r = self.solve_one(t, state, perception, sr, &seq.regions, seq.terminal);
+                    let r = self.solve_one(t, state, sr, &seq.regions, seq.terminal);
                     *results[i].lock().unwrap() = Some(r);
                 });
             }
@@ -180,7 +179,7 @@ impl ConstantSpeedMpc {
         best
     }
 
-    fn solve_one(&self, t: f64, st: &State, perception: &Perception, sr: &crate::perception::SafeRegion, seq: &[usize], terminal: usize) -> Solved {
+    fn solve_one(&self, t: f64, st: &State, sr: &crate::perception::SafeRegion, seq: &[usize], terminal: usize) -> Solved {
         let s = &self.settings;
         let started = Instant::now();
         let (tx, ty, heading) = self.target;
@@ -245,7 +244,6 @@ impl ConstantSpeedMpc {
         let nsteps = (plan.horizon() / s.sample).floor() as usize;
         let steering: Vec<f64> = (0..=nsteps).map(|k| plan.sample(k as f64 * s.sample).0[5]).collect();
         let path: Vec<(f64, f64)> = plan.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect();
-        let _ = perception;
         Solved {
             record: SolveRecord { t, terminal, regions: n, status: format!("{:?}", res.status), objective: res.objective, iterations: res.stats.iterations, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
             ok, path, steering, horizon: plan.horizon(),
