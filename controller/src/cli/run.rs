@@ -44,6 +44,10 @@ pub struct RunArgs {
     /// Wall-time budget of one OCP solve [s]; an over-budget solve falls back [default: 1].
     #[arg(long)]
     pub solve_budget: Option<f64>,
+    /// Largest violation [m] of an infeasible OCP's plan that may be executed when no OCP
+    /// solves and the previous plan has become unsafe; 0 turns it off [default: 0].
+    #[arg(long)]
+    pub least_violation_max: Option<f64>,
 }
 
 /// Run `agv run`.
@@ -76,6 +80,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(b) = args.solve_budget {
         anyhow::ensure!(b > 0.0, "--solve-budget must be positive");
         cfg.mpc.sqp.time_limit = b;
+    }
+    if let Some(v) = args.least_violation_max {
+        anyhow::ensure!(v >= 0.0 && v.is_finite(), "--least-violation-max must be a non-negative number of metres");
+        cfg.mpc.least_violation_max = v;
     }
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range)));
     log::info!("running {} at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s", cfg.scenario.name, cfg.speed, cfg.lidar_range, cfg.mpc.horizon_max, cfg.mpc.execution);

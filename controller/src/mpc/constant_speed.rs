@@ -44,6 +44,15 @@ pub struct Settings {
     pub sqp: SqpSettings,
     /// Solve the sequences on this many threads (0: available cores).
     pub threads: usize,
+    /// When no OCP of either partition solves and the rest of the previous plan leaves the
+    /// present safe region, execute a plan of an OCP that came back `Infeasible` if its
+    /// constraint violation (infinity norm; the region rows are in metres) is at most this
+    /// [m], eating into the safety margin l_SM = 3 m. Default 0 (off): measured on Ch. 5
+    /// with 1.0 m, it did not save test case 1 at 25 m/s (the plant then turns about 5 %
+    /// less than the prediction model at the steering limit and still clips the corner) and
+    /// it turned test case 3 from success into a collision. Kept for the robustness studies
+    /// (`agv run --least-violation-max`).
+    pub least_violation_max: f64,
 }
 
 impl Settings {
@@ -67,6 +76,7 @@ impl Settings {
             degree: 5,
             sqp: SqpSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_SQP_VERBOSE").is_some(), ..SqpSettings::mpc() },
             threads: 0,
+            least_violation_max: 0.0,
         }
     }
 }
@@ -95,6 +105,8 @@ pub struct ConstantSpeedMpc {
 struct Solved {
     record: SolveRecord,
     ok: bool,
+    /// Constraint violation of a solve that ended `Infeasible` (infinity norm), else NaN.
+    infeasible_violation: f64,
     path: Vec<(f64, f64)>,
     steering: Vec<f64>,
     horizon: f64,
@@ -109,15 +121,44 @@ impl ConstantSpeedMpc {
     /// and the records of every OCP solved.
     pub fn step(&mut self, t: f64, state: &State, perception: &Perception) -> (StepPlan, Vec<SolveRecord>) {
         let mut records = Vec::new();
-        let mut best = self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut records);
+        let (mut best, mut least) = self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut records);
         if best.is_none() {
             // Fail-safe partition: the polar one (Sec. 4.4).
             let (sr, g) = perception.repartition(PartitionKind::Polar);
-            best = self.solve_sequences(t, state, &sr, &g, &mut records);
+            let (b2, l2) = self.solve_sequences(t, state, &sr, &g, &mut records);
+            best = b2;
+            least.extend(l2);
         }
-        let plan = match best {
-            Some(s) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
-            None => {
+        // The rest of the previous plan is the fallback while it stays inside the present
+        // safe region. When it does not (an obstacle has come into view across it), the
+        // infeasible plan within the violation bound that ends nearest the previous plan's
+        // end: the choice between two openings must not flip from step to step while neither
+        // is reachable (it steered left and right in turn at 25 m/s); without a previous
+        // plan, the smallest violation.
+        let previous_safe = self.previous.as_ref().is_some_and(|p| {
+            let (h0, h1) = (state.psi.cos(), state.psi.sin());
+            p.horizon - (t - p.t) >= self.settings.execution
+                && p.path.iter().filter(|q| (q.0 - state.x) * h0 + (q.1 - state.y) * h1 > 0.0).all(|q| perception.safe_region.contains(q.0, q.1, 0.05))
+        });
+        let prev_end = self.previous.as_ref().and_then(|p| p.path.last().copied());
+        let rank = |l: &Solved| match (prev_end, l.path.last()) {
+            (Some(a), Some(b)) => ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt(),
+            _ => l.infeasible_violation,
+        };
+        let least = least
+            .into_iter()
+            .filter(|l| !previous_safe && l.infeasible_violation <= self.settings.least_violation_max)
+            .min_by(|a, b| rank(a).total_cmp(&rank(b)));
+        let plan = match (best, least) {
+            (Some(s), _) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
+            (None, Some(l)) => StepPlan {
+                t,
+                path: l.path,
+                steering: l.steering,
+                horizon: l.horizon,
+                failsafe: Some(format!("every OCP infeasible: least-violation plan ({:.3} m over the region bounds)", l.infeasible_violation)),
+            },
+            (None, None) => {
                 let reason = if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
                 self.fallback(t, state, reason)
             }
@@ -149,9 +190,9 @@ impl ConstantSpeedMpc {
         sr: &crate::perception::SafeRegion,
         graph: &crate::perception::RegionGraph,
         records: &mut Vec<SolveRecord>,
-    ) -> Option<Solved> {
+    ) -> (Option<Solved>, Vec<Solved>) {
         if graph.sequences.is_empty() {
-            return None;
+            return (None, Vec::new());
         }
         let threads = if self.settings.threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { self.settings.threads };
         let next = std::sync::atomic::AtomicUsize::new(0);
@@ -170,13 +211,18 @@ impl ConstantSpeedMpc {
             }
         });
         let mut best: Option<Solved> = None;
+        let mut infeasible = Vec::new();
         for r in results.into_iter().filter_map(|m| m.into_inner().unwrap()) {
             records.push(r.record.clone());
-            if r.ok && best.as_ref().is_none_or(|b| r.record.objective < b.record.objective) {
-                best = Some(r);
+            if r.ok {
+                if best.as_ref().is_none_or(|b| r.record.objective < b.record.objective) {
+                    best = Some(r);
+                }
+            } else if r.infeasible_violation.is_finite() {
+                infeasible.push(r);
             }
         }
-        best
+        (best, infeasible)
     }
 
     fn solve_one(&self, t: f64, st: &State, sr: &crate::perception::SafeRegion, seq: &[usize], terminal: usize) -> Solved {
@@ -228,7 +274,7 @@ impl ConstantSpeedMpc {
         let guess = ocp.model.polyline_guess(&x0, &way, vec![t_guess / n as f64; n]);
         let fail = |status: String, started: Instant| Solved {
             record: SolveRecord { t, terminal, regions: n, status, objective: f64::INFINITY, iterations: 0, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
-            ok: false, path: Vec::new(), steering: Vec::new(), horizon: 0.0,
+            ok: false, infeasible_violation: f64::NAN, path: Vec::new(), steering: Vec::new(), horizon: 0.0,
         };
         let tr = match Transcription::new(ocp) {
             Ok(tr) => tr,
@@ -238,15 +284,31 @@ impl ConstantSpeedMpc {
             Ok(x) => x,
             Err(e) => return fail(format!("guess: {e}"), started),
         };
-        let res = SqpSolver::new(s.sqp.clone()).solve(&tr, &WarmStart { x: xinit, ..Default::default() });
+        let res = SqpSolver::new(s.sqp.clone()).solve(&tr, &WarmStart { x: xinit.clone(), ..Default::default() });
         let ok = matches!(res.status, Status::Converged | Status::Acceptable);
         let plan = tr.plan(&res.x);
+        if let Some(dir) = std::env::var_os("AGV_DUMP_OCP") {
+            // Developer aid: every OCP of the run as JSON (state, regions, guess, result).
+            let xy = |p: &crate::ocp::Plan| -> Vec<(f64, f64)> { p.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect() };
+            let dump = serde_json::json!({
+                "t": t, "terminal": terminal, "state": [st.x, st.y, st.psi, st.v, st.r, st.delta],
+                "regions": seq.iter().map(|&ri| sr.regions[ri].vertices.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                "guess": xy(&tr.plan(&xinit)), "result": xy(&plan), "status": format!("{:?}", res.status),
+                "objective": res.objective, "iterations": res.stats.iterations, "residuals": res.stats.residuals,
+            });
+            let path = std::path::Path::new(&dir).join(format!("t{t:07.2}_seq{}_r{terminal}.json", seq.iter().map(|r| r.to_string()).collect::<Vec<_>>().join("-")));
+            if let Err(e) = std::fs::create_dir_all(&dir).and_then(|_| std::fs::write(&path, dump.to_string())) {
+                log::warn!("AGV_DUMP_OCP: {}: {e}", path.display());
+            }
+        }
         let nsteps = (plan.horizon() / s.sample).floor() as usize;
         let steering: Vec<f64> = (0..=nsteps).map(|k| plan.sample(k as f64 * s.sample).0[5]).collect();
         let path: Vec<(f64, f64)> = plan.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect();
         Solved {
             record: SolveRecord { t, terminal, regions: n, status: format!("{:?}", res.status), objective: res.objective, iterations: res.stats.iterations, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
-            ok, path, steering, horizon: plan.horizon(),
+            ok,
+            infeasible_violation: if res.status == Status::Infeasible { res.stats.residuals.feasibility } else { f64::NAN },
+            path, steering, horizon: plan.horizon(),
         }
     }
 }

@@ -64,6 +64,11 @@ pub struct SqpSettings {
     /// Consecutive elastic iterations without predicted reduction of the violation before
     /// declaring the problem infeasible (default 2).
     pub infeasible_iter: usize,
+    /// Consecutive elastic iterations (inconsistent linearisations whose elastic QP still
+    /// leaves a violation above `acceptable_feasibility`) after which the problem is declared
+    /// locally infeasible even though the violation is still decreasing (default 8): an MPC
+    /// needs a quick no more than a minimiser of the violation.
+    pub max_elastic_iter: usize,
     /// Clarabel iteration limit per QP (default 100).
     pub qp_max_iter: u32,
     /// Clarabel's sparse LDL^T: "qdldl", "faer" (supernodal, faster on the dense LGR
@@ -101,6 +106,7 @@ impl Default for SqpSettings {
             penalty_init: 1.0,
             elastic_weight: 1e4,
             infeasible_iter: 2,
+            max_elastic_iter: 8,
             qp_max_iter: 100,
             qp_linear_solver: "faer".to_string(),
             qp_reuse: true,
@@ -138,7 +144,7 @@ setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibilit
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
     acceptable_complementarity: f64, acceptable_iter: usize, hess_min_eig: f64, armijo: f64,
     backtrack: f64, min_step: f64, merit_memory: usize, second_order_correction: bool, penalty_init: f64, elastic_weight: f64,
-    infeasible_iter: usize, qp_max_iter: u32, qp_linear_solver: String, qp_reuse: bool, qp_refine: bool, verbose: bool);
+    infeasible_iter: usize, max_elastic_iter: usize, qp_max_iter: u32, qp_linear_solver: String, qp_reuse: bool, qp_refine: bool, verbose: bool);
 
 /// Primal and dual starting point (e.g. the previous MPC solution).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -309,9 +315,14 @@ impl SqpSolver {
         let blocks_def = nlp.hess_blocks();
         let mut blocks: Vec<Vec<f64>> = blocks_def.iter().map(|bl| vec![0.0; bl.dim() * bl.dim()]).collect();
         let mut nu = st.penalty_init;
+        // The elastic weight is fixed when a run of elastic iterations begins and kept while it
+        // lasts: raising it with the merit penalty (which the elastic multipliers, equal to the
+        // weight on violated rows, push up) makes both grow tenfold per iteration.
+        let mut rho_elastic: Option<f64> = None;
         let mut merit_hist: Vec<f64> = Vec::new();
         let mut acceptable_count = 0usize;
         let mut infeasible_count = 0usize;
+        let mut elastic_run = 0usize;
         let mut ls_fail = 0usize;
         let mut cbuf = vec![0.0; m];
         for iter in 0..st.max_iter {
@@ -362,7 +373,7 @@ impl SqpSolver {
             let mut elastic = false;
             if !matches!(qp.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
                 let eq = elastic_qp.get_or_insert_with(|| QpStructure::new(nlp, &b, true));
-                let rho = st.elastic_weight.max(10.0 * nu);
+                let rho = *rho_elastic.get_or_insert(st.elastic_weight.max(10.0 * nu));
                 let q2: QpResult = eq.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, rho, &qo);
                 stats.qp_iterations += u64::from(q2.iterations);
                 if !matches!(q2.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
@@ -378,11 +389,21 @@ impl SqpSolver {
                 qp = q2;
                 elastic = true;
                 stats.elastic_iterations += 1;
+            } else {
+                rho_elastic = None;
             }
             stats.time_qp += tq.elapsed().as_secs_f64();
             let te = Instant::now();
             let (viol1, _) = violation(&ev.c, &b);
             let viol_lin: f64 = if elastic { qp.t.iter().sum() } else { 0.0 };
+            if elastic && viol_lin > st.acceptable_feasibility {
+                elastic_run += 1;
+                if elastic_run >= st.max_elastic_iter {
+                    return finish(Status::Infeasible, x, ev.f, lambda, zb, stats);
+                }
+            } else {
+                elastic_run = 0;
+            }
             if elastic {
                 let reduction = viol1 - viol_lin;
                 if viol_lin > st.tol_feasibility && reduction <= 1e-6 * viol1.max(1.0) {
@@ -398,8 +419,16 @@ impl SqpSolver {
             }
             let d = qp.d.clone();
             let gd: f64 = ev.grad.iter().zip(&d).map(|(g, d)| g * d).sum();
-            let lam_max = qp.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            nu = nu.max(1.1 * lam_max);
+            // l1 merit penalty above the multipliers (Nocedal & Wright, eq. 18.36); in elastic
+            // mode the multipliers are bounded by the elastic weight, which is the exact
+            // penalty of the elastic QP.
+            match (elastic, rho_elastic) {
+                (true, Some(rho)) => nu = nu.max(rho),
+                _ => {
+                    let lam_max = qp.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                    nu = nu.max(1.1 * lam_max);
+                }
+            }
             let pred = viol1 - viol_lin;
             let mut dphi = gd - nu * pred;
             if dphi > 0.0 && pred > 0.0 {

@@ -250,3 +250,24 @@ fn ch6_variable_speed_four_regions_solves_and_warm_starts() {
     assert!((r2.objective - r.objective).abs() < 1e-8);
 }
 
+
+/// A vehicle OCP made infeasible by a steering bound too tight for the corridor's bend
+/// (0.05 deg at 20 m/s cannot shift the truck the 4-10 m the regions ask for). The elastic
+/// mode must end in `Infeasible` within a few iterations: it used to raise its weight
+/// tenfold per iteration with the merit penalty until Clarabel failed (NumericalFailure).
+#[test]
+fn infeasible_vehicle_ocp_is_reported_as_infeasible() {
+    let mut p = catalog::ch5_three_region(1, 5);
+    for ph in &mut p.ocp.phases {
+        ph.x_lo[5] = -0.05f64.to_radians();
+        ph.x_hi[5] = 0.05f64.to_radians();
+    }
+    let tr = Transcription::new(p.ocp).expect("transcription");
+    let x0 = tr.initial_point(&p.guess).expect("guess");
+    let t0 = Instant::now();
+    let r = SqpSolver::new(SqpSettings::mpc()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    assert_eq!(r.status, Status::Infeasible, "{:?}", r.stats);
+    assert!(r.stats.iterations <= 30, "{} iterations", r.stats.iterations);
+    assert!(r.stats.residuals.feasibility > 1e-3, "an infeasible problem left a violation of {}", r.stats.residuals.feasibility);
+    assert!(t0.elapsed().as_secs_f64() < 2.0);
+}

@@ -105,6 +105,11 @@ pub struct SafeRegion {
 }
 
 impl SafeRegion {
+    /// Is (x, y) in one of the regions, within `tol` [m] of its half-planes?
+    pub fn contains(&self, x: f64, y: f64, tol: f64) -> bool {
+        self.regions.iter().any(|r| r.halfplanes.iter().all(|h| h.a * x + h.b * y <= h.c + tol))
+    }
+
     pub fn empty(partition: PartitionKind) -> Self {
         Self { partition, regions: Vec::new(), adjacency: Vec::new() }
     }
