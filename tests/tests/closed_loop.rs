@@ -1,5 +1,6 @@
 //! The constant-speed NLMPC in closed loop with the plant FMU (issue 6), the CI-sized
-//! subset of Chapter 5's test case 1 (the full list: scripts/ch5-cases.sh). The per-solve
+//! subset of Chapter 5: test case 1 at 15 and 20 m/s, test case 2 and test case 3 (the full
+//! list with 10, 25 and 30 m/s and the Table 5.4 weight sets: scripts/ch5-cases.sh). The per-solve
 //! wall-time budget is lifted here so that the runs are deterministic on a loaded machine
 //! (the fail-safe on over-budget solves is exercised in the CLI runs).
 
@@ -23,8 +24,14 @@ fn config(name: &str, speed: f64, range: f64) -> RunConfig {
 }
 
 fn check_success(name: &str, speed: f64, range: f64) -> closed_loop::RunResult {
+    check_run(config(name, speed, range), true)
+}
+
+/// Run, check that the target is reached collision free and within the steering bound, and
+/// (with `repeat`) that a second run gives the same trajectory.
+fn check_run(cfg: RunConfig, repeat: bool) -> closed_loop::RunResult {
     let fmu = plant_fmu();
-    let cfg = config(name, speed, range);
+    let (name, speed, range) = (cfg.scenario.name.clone(), cfg.speed, cfg.lidar_range);
     let res = closed_loop::run(&fmu, &cfg).unwrap();
     let s = &res.summary;
     println!("{name} at {speed} m/s, R {range} m: {:?} ({}), T {:?} s, E_control {:.3}, I_curv {:.4}, min clearance {:.2} m, min Fz {:.0} N, {} OCPs, median {:.1} ms, {:.1}x real time",
@@ -34,6 +41,9 @@ fn check_success(name: &str, speed: f64, range: f64) -> closed_loop::RunResult {
     assert!(s.min_clearance > cfg.collision_clearance && s.min_tire_load > 0.0);
     assert!(s.max_abs_steering_deg <= cfg.mpc.delta_max.to_degrees() + 1e-9, "steering bound violated");
     assert!(s.ocp_count > 10 && s.mpc_steps > 10);
+    if !repeat {
+        return res;
+    }
     // Deterministic: the same run again gives the same trajectory.
     let again = closed_loop::run(&fmu, &cfg).unwrap();
     assert_eq!(again.samples.len(), res.samples.len());
@@ -66,6 +76,23 @@ fn test_case_1_at_20_m_per_s_succeeds_and_writes_its_results() {
 #[test]
 fn test_case_1_at_15_m_per_s_succeeds() {
     check_success("ch5-tc1", 15.0, 100.0);
+}
+
+/// Test case 2 (Sec. 5.3.2): the 50-obstacle field at 20 m/s, cost (5.12).
+#[test]
+fn test_case_2_dense_field_at_20_m_per_s_succeeds() {
+    check_run(config("ch5-tc2", 20.0, 100.0), false);
+}
+
+/// Test case 3 (Sec. 5.3.3, Table 5.3): the NATO double lane change at 15 m/s with
+/// R_LIDAR 50 m and the horizons of scripts/ch5-cases.sh (T_p,max 3.0 s, T_e 0.3 s).
+#[test]
+fn test_case_3_double_lane_change_at_15_m_per_s_is_collision_free() {
+    let mut cfg = config("ch5-tc3", 15.0, 50.0);
+    cfg.mpc.horizon_max = 3.0;
+    cfg.mpc.horizon_min = cfg.mpc.horizon_min.min(3.0);
+    cfg.mpc.execution = 0.3;
+    check_run(cfg, false);
 }
 
 #[test]
