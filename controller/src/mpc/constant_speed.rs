@@ -289,11 +289,10 @@ impl ConstantSpeedMpc {
         let plan = tr.plan(&res.x);
         if let Some(dir) = std::env::var_os("AGV_DUMP_OCP") {
             // Developer aid: every OCP of the run as JSON (state, regions, guess, result).
-            let xy = |p: &crate::ocp::Plan| -> Vec<(f64, f64)> { p.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect() };
             let dump = serde_json::json!({
                 "t": t, "terminal": terminal, "state": [st.x, st.y, st.psi, st.v, st.r, st.delta],
                 "regions": seq.iter().map(|&ri| sr.regions[ri].vertices.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()).collect::<Vec<_>>(),
-                "guess": xy(&tr.plan(&xinit)), "result": xy(&plan), "status": format!("{:?}", res.status),
+                "guess": tr.plan(&xinit).xy(), "result": plan.xy(), "status": format!("{:?}", res.status),
                 "objective": res.objective, "iterations": res.stats.iterations, "residuals": res.stats.residuals,
             });
             let path = std::path::Path::new(&dir).join(format!("t{t:07.2}_seq{}_r{terminal}.json", seq.iter().map(|r| r.to_string()).collect::<Vec<_>>().join("-")));
@@ -303,7 +302,7 @@ impl ConstantSpeedMpc {
         }
         let nsteps = (plan.horizon() / s.sample).floor() as usize;
         let steering: Vec<f64> = (0..=nsteps).map(|k| plan.sample(k as f64 * s.sample).0[5]).collect();
-        let path: Vec<(f64, f64)> = plan.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect();
+        let path = plan.xy();
         Solved {
             record: SolveRecord { t, terminal, regions: n, status: format!("{:?}", res.status), objective: res.objective, iterations: res.stats.iterations, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
             ok,

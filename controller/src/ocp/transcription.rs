@@ -83,6 +83,11 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The first two state components (the vehicle models' x, y) at every node, in order.
+    pub fn xy(&self) -> Vec<(f64, f64)> {
+        self.phases.iter().flat_map(|p| p.x.iter().map(|x| (x[0], x[1]))).collect()
+    }
+
     /// Prediction horizon T_p = sum of the phase durations.
     pub fn horizon(&self) -> f64 {
         self.phases.iter().map(|p| p.duration).sum()
