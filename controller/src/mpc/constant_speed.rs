@@ -129,44 +129,53 @@ impl ConstantSpeedMpc {
             best = b2;
             least.extend(l2);
         }
-        // The rest of the previous plan is the fallback while it stays inside the present
-        // safe region. When it does not (an obstacle has come into view across it), the
-        // infeasible plan within the violation bound that ends nearest the previous plan's
-        // end: the choice between two openings must not flip from step to step while neither
-        // is reachable (it steered left and right in turn at 25 m/s); without a previous
-        // plan, the smallest violation.
-        let previous_safe = self.previous.as_ref().is_some_and(|p| {
-            let (h0, h1) = (state.psi.cos(), state.psi.sin());
-            p.horizon - (t - p.t) >= self.settings.execution
-                && p.path.iter().filter(|q| (q.0 - state.x) * h0 + (q.1 - state.y) * h1 > 0.0).all(|q| perception.safe_region.contains(q.0, q.1, 0.05))
-        });
-        let prev_end = self.previous.as_ref().and_then(|p| p.path.last().copied());
-        let rank = |l: &Solved| match (prev_end, l.path.last()) {
-            (Some(a), Some(b)) => ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt(),
-            _ => l.infeasible_violation,
-        };
-        let least = least
-            .into_iter()
-            .filter(|l| !previous_safe && l.infeasible_violation <= self.settings.least_violation_max)
-            .min_by(|a, b| rank(a).total_cmp(&rank(b)));
-        let plan = match (best, least) {
-            (Some(s), _) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
-            (None, Some(l)) => StepPlan {
-                t,
-                path: l.path,
-                steering: l.steering,
-                horizon: l.horizon,
-                failsafe: Some(format!("every OCP infeasible: least-violation plan ({:.3} m over the region bounds)", l.infeasible_violation)),
+        let plan = match best {
+            Some(s) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
+            None => match self.least_violation(t, state, perception, least) {
+                Some(l) => StepPlan {
+                    t,
+                    failsafe: Some(format!("every OCP infeasible: least-violation plan ({:.3} m over the region bounds)", l.infeasible_violation)),
+                    path: l.path,
+                    steering: l.steering,
+                    horizon: l.horizon,
+                },
+                None => {
+                    let reason = if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
+                    self.fallback(t, state, reason)
+                }
             },
-            (None, None) => {
-                let reason = if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
-                self.fallback(t, state, reason)
-            }
         };
         self.previous = Some(plan.clone());
         (plan, records)
     }
 
+    /// The infeasible plan to execute when no OCP solved, if any (off unless
+    /// `least_violation_max` > 0). The rest of the previous plan stays the fallback while it
+    /// lies inside the present safe region. When it does not (an obstacle has come into view
+    /// across it), the infeasible plan within the violation bound that ends nearest the
+    /// previous plan's end: the choice between two openings must not flip from step to step
+    /// while neither is reachable (it steered left and right in turn at 25 m/s); without a
+    /// previous plan, the smallest violation.
+    fn least_violation(&self, t: f64, state: &State, perception: &Perception, infeasible: Vec<Solved>) -> Option<Solved> {
+        let max = self.settings.least_violation_max;
+        if max <= 0.0 || infeasible.is_empty() {
+            return None;
+        }
+        let previous_safe = self.previous.as_ref().is_some_and(|p| {
+            let (h0, h1) = (state.psi.cos(), state.psi.sin());
+            p.horizon - (t - p.t) >= self.settings.execution
+                && p.path.iter().filter(|q| (q.0 - state.x) * h0 + (q.1 - state.y) * h1 > 0.0).all(|q| perception.safe_region.contains(q.0, q.1, 0.05))
+        });
+        if previous_safe {
+            return None;
+        }
+        let prev_end = self.previous.as_ref().and_then(|p| p.path.last().copied());
+        let rank = |l: &Solved| match (prev_end, l.path.last()) {
+            (Some(a), Some(b)) => ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt(),
+            _ => l.infeasible_violation,
+        };
+        infeasible.into_iter().filter(|l| l.infeasible_violation <= max).min_by(|a, b| rank(a).total_cmp(&rank(b)))
+    }
     /// The rest of the previous plan (or the present steering held) when no OCP solved.
     fn fallback(&self, t: f64, state: &State, reason: &str) -> StepPlan {
         let s = &self.settings;
@@ -284,7 +293,8 @@ impl ConstantSpeedMpc {
             Ok(x) => x,
             Err(e) => return fail(format!("guess: {e}"), started),
         };
-        let res = SqpSolver::new(s.sqp.clone()).solve(&tr, &WarmStart { x: xinit.clone(), ..Default::default() });
+        let warm = WarmStart { x: xinit, ..Default::default() };
+        let res = SqpSolver::new(s.sqp.clone()).solve(&tr, &warm);
         let ok = matches!(res.status, Status::Converged | Status::Acceptable);
         let plan = tr.plan(&res.x);
         if let Some(dir) = std::env::var_os("AGV_DUMP_OCP") {
@@ -292,7 +302,7 @@ impl ConstantSpeedMpc {
             let dump = serde_json::json!({
                 "t": t, "terminal": terminal, "state": [st.x, st.y, st.psi, st.v, st.r, st.delta],
                 "regions": seq.iter().map(|&ri| sr.regions[ri].vertices.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()).collect::<Vec<_>>(),
-                "guess": tr.plan(&xinit).xy(), "result": plan.xy(), "status": format!("{:?}", res.status),
+                "guess": tr.plan(&warm.x).xy(), "result": plan.xy(), "status": format!("{:?}", res.status),
                 "objective": res.objective, "iterations": res.stats.iterations, "residuals": res.stats.residuals,
             });
             let path = std::path::Path::new(&dir).join(format!("t{t:07.2}_seq{}_r{terminal}.json", seq.iter().map(|r| r.to_string()).collect::<Vec<_>>().join("-")));
