@@ -294,11 +294,17 @@ def violation(gv, lo, hi, xv, xl, xh):
     return max(v, 0.0)
 
 
+SOLVERS = ("sqp", "ipm")
+
+
 def main():
     folder = sys.argv[1]
     repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 20
     files = sorted(glob.glob(folder + "/*.json"))
-    ours_all, ipopt_all, rel_diffs = [], [], []
+    ours_all = {k: [] for k in SOLVERS}
+    rel_diffs = {k: [] for k in SOLVERS}
+    local = {k: [] for k in SOLVERS}
+    ipopt_all = []
     ok = True
     for path in files:
         spec = json.load(open(path))
@@ -317,44 +323,56 @@ def main():
             sol = solver(x0=spec["x0"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
             times.append((time.perf_counter() - t0) * 1e3)
         status = solver.stats()["return_status"]
+        ip_iters = solver.stats()["iter_count"]
         f_ip = float(sol["f"])
         viol_ip = violation(np.array(sol["g"]).ravel(), lo, hi, np.array(sol["x"]).ravel(), xl, xh)
-        # Our solution evaluated with the CasADi functions too: an independent check of our NLP.
-        fg = ca.Function("fg", [w], [obj, g])
-        f_o, g_o = fg(spec["ours"]["x"])
-        viol_o = violation(np.array(g_o).ravel(), lo, hi, spec["ours"]["x"], xl, xh)
-        f_ours = spec["ours"]["objective"]
-        rel = abs(f_ours - f_ip) / max(abs(f_ip), 1e-8)
-        rel_eval = abs(float(f_o) - f_ours) / max(abs(f_ours), 1e-8)
-        rel_diffs.append(rel)
         med_ip = statistics.median(times)
-        med_o = spec["ours"]["median_ms"]
-        ours_all += spec["ours"]["times_ms"]
         ipopt_all += times
-        good = rel <= 1e-6 and viol_o <= 1e-7 and viol_ip <= 1e-7 and rel_eval <= 1e-9
-        note = "OK" if good else "MISMATCH"
-        if not good and viol_o <= 1e-7 and rel_eval <= 1e-9:
-            # Different local optima from the same guess? Start IPOPT at our solution: if it
-            # stays there, our point is a KKT point of the very same NLP.
-            popts = dict(opts)
-            popts.update({"ipopt.bound_push": 1e-10, "ipopt.bound_frac": 1e-10, "ipopt.mu_init": 1e-7,
-                          "ipopt.slack_bound_push": 1e-10, "ipopt.slack_bound_frac": 1e-10})
-            polisher = ca.nlpsol("p", "ipopt", {"x": w, "f": obj, "g": g}, popts)
-            pol = polisher(x0=spec["ours"]["x"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
-            rel_pol = abs(f_ours - float(pol["f"])) / max(abs(float(pol["f"])), 1e-8)
-            note = f"MISMATCH (IPOPT from our point: J={float(pol['f']):.10e}, {polisher.stats()['return_status']})"
-            if rel_pol <= 1e-6:
-                note = (f"LOCAL-OPTIMUM: IPOPT from our point agrees (rel {rel_pol:.1e}); "
-                        f"ours is {'lower' if f_ours < f_ip else 'higher'}")
-                good = True
-        ok = ok and good
-        print(f"{spec['name']:28s} ours {spec['ours']['status']:10s} J={f_ours:.10e} viol={viol_o:.1e} "
-              f"{med_o:8.2f} ms | ipopt {status:18s} J={f_ip:.10e} viol={viol_ip:.1e} {med_ip:8.2f} ms | "
-              f"rel_diff={rel:.1e} same_nlp={rel_eval:.0e} {note}")
-    a = statistics.median(ours_all)
+        fg = ca.Function("fg", [w], [obj, g])
+        print(f"{spec['name']:28s} ipopt {status:18s} J={f_ip:.10e} viol={viol_ip:.1e} {med_ip:8.2f} ms {ip_iters} it")
+        for key in SOLVERS:
+            ours = spec["ours"][key]
+            # Our solution evaluated with the CasADi functions too: an independent check of our NLP.
+            f_o, g_o = fg(ours["x"])
+            viol_o = violation(np.array(g_o).ravel(), lo, hi, ours["x"], xl, xh)
+            f_ours = ours["objective"]
+            rel = abs(f_ours - f_ip) / max(abs(f_ip), 1e-8)
+            rel_eval = abs(float(f_o) - f_ours) / max(abs(f_ours), 1e-8)
+            ours_all[key] += ours["times_ms"]
+            good = rel <= 1e-6 and viol_o <= 1e-7 and viol_ip <= 1e-7 and rel_eval <= 1e-9
+            note = "OK"
+            compared = rel
+            if not good and viol_o <= 1e-7 and rel_eval <= 1e-9:
+                # Different local optima from the same guess? Start IPOPT at our solution: if it
+                # stays there, our point is a KKT point of the very same NLP, and the objectives
+                # are compared there.
+                popts = dict(opts)
+                popts.update({"ipopt.bound_push": 1e-10, "ipopt.bound_frac": 1e-10, "ipopt.mu_init": 1e-7,
+                              "ipopt.slack_bound_push": 1e-10, "ipopt.slack_bound_frac": 1e-10})
+                polisher = ca.nlpsol("p", "ipopt", {"x": w, "f": obj, "g": g}, popts)
+                pol = polisher(x0=ours["x"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
+                rel_pol = abs(f_ours - float(pol["f"])) / max(abs(float(pol["f"])), 1e-8)
+                note = f"MISMATCH (IPOPT from our point: J={float(pol['f']):.10e}, {polisher.stats()['return_status']})"
+                if rel_pol <= 1e-6:
+                    note = (f"LOCAL-OPTIMUM: IPOPT from our point agrees (rel {rel_pol:.1e}); "
+                            f"ours is {'lower' if f_ours < f_ip else 'higher'} by {rel:.1e}")
+                    local[key].append(f"{spec['name']} ({'lower' if f_ours < f_ip else 'higher'} by {rel:.1e})")
+                    compared = rel_pol
+                    good = True
+            rel_diffs[key].append(compared)
+            ok = ok and good
+            print(f"{'':28s} {key:5s} {ours['status']:18s} J={f_ours:.10e} viol={viol_o:.1e} "
+                  f"{ours['median_ms']:8.2f} ms {ours['iterations']} it | rel_diff={rel:.1e} same_nlp={rel_eval:.0e} {note}")
     b = statistics.median(ipopt_all)
-    print(f"crosscheck: problems={len(files)} max_rel_obj_diff={max(rel_diffs):.2e} "
-          f"median_ms_ours={a:.3f} median_ms_ipopt={b:.3f} speedup={b / a:.2f}")
+    # One summary line per solver; the last one (the interior-point method) is the headline.
+    for key in SOLVERS:
+        a = statistics.median(ours_all[key])
+        if local[key]:
+            print(f"{key}: other local optimum than IPOPT's from the same guess, objectives compared at "
+                  f"our point: {', '.join(local[key])}")
+        label = "crosscheck" if key == SOLVERS[-1] else f"crosscheck-{key}"
+        print(f"{label}: problems={len(files)} max_rel_obj_diff={max(rel_diffs[key]):.2e} "
+              f"median_ms_ours={a:.3f} median_ms_ipopt={b:.3f} speedup={b / a:.2f}")
     return 0 if ok else 1
 
 

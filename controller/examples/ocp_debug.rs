@@ -2,7 +2,7 @@
 //!
 //! `ocp_debug ch5|ch6|bd3|warm INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
 //! (`QUIET=1` drops the per-iteration lines).
-use agv::nlp::{SqpSettings, SqpSolver, WarmStart};
+use agv::nlp::{IpmSettings, IpmSolver, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
 
@@ -10,7 +10,18 @@ fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {
     let g = p.guess.clone();
     let Ok(tr) = Transcription::new(p.ocp) else { return };
     let Ok(x0) = tr.initial_point(&g) else { return };
-    let r = SqpSolver::new(settings).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    {
+        use agv::nlp::Nlp;
+        let nnz_h: usize = tr.hess_blocks().iter().map(|b| b.dim() * b.dim()).sum();
+        eprintln!("n={} m={} jac_nnz={} hess_block_entries={}", tr.n(), tr.m(), tr.jac_structure().len(), nnz_h);
+    }
+    let warm = WarmStart { x: x0, ..Default::default() };
+    let r = if std::env::var("AGV_NLP").as_deref() == Ok("ipm") {
+        let s = IpmSettings { verbose: settings.verbose, ..IpmSettings::default() };
+        IpmSolver::new(s).solve(&tr, &warm)
+    } else {
+        SqpSolver::new(settings).solve(&tr, &warm)
+    };
     eprintln!("{:?} J={:.12e} {:?}", r.status, r.objective, r.stats);
 }
 
@@ -28,6 +39,7 @@ fn main() {
         .penalty_init(pen)
         .hess_min_eig(me)
         .max_iter(400)
+        .qp_linear_solver(std::env::var("AGV_QP_SOLVER").unwrap_or_else(|_| "faer".into()))
         .build();
     match arg(1) {
         Some("ch5") => run(catalog::ch5_three_region(i, d), settings),

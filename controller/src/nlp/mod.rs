@@ -4,10 +4,13 @@
 //! Hessian given as a sum of small dense blocks (one per collocation node for an OCP), each of
 //! which the solver makes positive semidefinite on its own before assembling the QP.
 
+pub mod ipm;
+mod kkt;
 pub mod psd;
 pub mod qp;
 pub mod sqp;
 
+pub use ipm::{IpmSettings, IpmSettingsBuilder, IpmSolver};
 pub use sqp::{SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStats, Status, WarmStart};
 
 /// A model or NLP function produced a NaN or an infinity.

@@ -43,6 +43,9 @@ pub(crate) struct QpStructure {
     p_rowval: Vec<usize>,
     /// (block, column-major index inside the block, position in P's values).
     p_scatter: Vec<(usize, usize, usize)>,
+    /// Positions in P's values of the diagonals of the variables no Hessian block covers
+    /// (they get `QpOptions::hess_floor`, as an eigenvalue-clipped block gives its own).
+    p_uncovered: Vec<usize>,
     /// The Clarabel solver of the previous QP, refilled through its data-update interface
     /// (same sparsity, no new symbolic factorisation) when `reuse` is on.
     solver: RefCell<Option<DefaultSolver<f64>>>,
@@ -68,6 +71,8 @@ pub(crate) struct QpOptions {
     pub linear_solver: String,
     pub reuse: bool,
     pub refine: bool,
+    /// Curvature given to the variables outside every Hessian block.
+    pub hess_floor: f64,
 }
 
 pub(crate) struct Bounds {
@@ -161,8 +166,8 @@ impl QpStructure {
             }
         }
         let (a_colptr, a_rowval, a_src) = csc_from_triplets(nq, trip);
-        let (p_colptr, p_rowval, p_scatter) = p_structure(nlp.hess_blocks(), nq);
-        Self { n, m, elastic, rows, n_zero, a_colptr, a_rowval, a_src, p_colptr, p_rowval, p_scatter, solver: RefCell::new(None) }
+        let (p_colptr, p_rowval, p_scatter, p_uncovered) = p_structure(nlp.hess_blocks(), n, nq);
+        Self { n, m, elastic, rows, n_zero, a_colptr, a_rowval, a_src, p_colptr, p_rowval, p_scatter, p_uncovered, solver: RefCell::new(None) }
     }
 
     /// Solve the QP at (x, c, g, J) with the (already PSD) Hessian blocks.
@@ -185,6 +190,9 @@ impl QpStructure {
         let mut pv = vec![0.0; self.p_rowval.len()];
         for &(blk, li, pos) in &self.p_scatter {
             pv[pos] += blocks[blk][li];
+        }
+        for &pos in &self.p_uncovered {
+            pv[pos] += opts.hess_floor;
         }
         let av: Vec<f64> = self
             .a_src
@@ -287,9 +295,21 @@ impl QpStructure {
     }
 }
 
-fn p_structure(blocks: &[HessBlock], nq: usize) -> (Vec<usize>, Vec<usize>, Vec<(usize, usize, usize)>) {
+#[allow(clippy::type_complexity)]
+fn p_structure(blocks: &[HessBlock], n: usize, nq: usize) -> (Vec<usize>, Vec<usize>, Vec<(usize, usize, usize)>, Vec<usize>) {
     // (row, col, block, local index) for every upper-triangle contribution
     let mut contrib: Vec<(usize, usize, usize, usize)> = Vec::new();
+    let mut covered = vec![false; n];
+    for blk in blocks {
+        for c in &blk.coords {
+            for &g in c {
+                if g < n {
+                    covered[g] = true;
+                }
+            }
+        }
+    }
+    let uncovered: Vec<usize> = (0..n).filter(|&j| !covered[j]).collect();
     for (bi, blk) in blocks.iter().enumerate() {
         let k = blk.dim();
         for j in 0..k {
@@ -307,6 +327,7 @@ fn p_structure(blocks: &[HessBlock], nq: usize) -> (Vec<usize>, Vec<usize>, Vec<
         }
     }
     let mut pos: Vec<(usize, usize)> = contrib.iter().map(|c| (c.0, c.1)).collect();
+    pos.extend(uncovered.iter().map(|&j| (j, j)));
     pos.sort_by_key(|&(r, c)| (c, r));
     pos.dedup();
     let mut colptr = vec![0usize; nq + 1];
@@ -326,5 +347,9 @@ fn p_structure(blocks: &[HessBlock], nq: usize) -> (Vec<usize>, Vec<usize>, Vec<
             (bi, li, lo + off)
         })
         .collect();
-    (colptr, rowval, scatter)
+    let diag = uncovered
+        .iter()
+        .map(|&j| colptr[j] + rowval[colptr[j]..colptr[j + 1]].binary_search(&j).unwrap_or(0))
+        .collect();
+    (colptr, rowval, scatter, diag)
 }

@@ -367,7 +367,7 @@ impl SqpSolver {
             let tq = Instant::now();
             let remaining = (st.time_limit - elapsed).max(1e-3);
             let qp_time = if remaining.is_finite() { remaining } else { 1e6 };
-            let qo = QpOptions { time_limit: qp_time, max_iter: st.qp_max_iter, linear_solver: st.qp_linear_solver.clone(), reuse: st.qp_reuse, refine: st.qp_refine };
+            let qo = QpOptions { time_limit: qp_time, max_iter: st.qp_max_iter, linear_solver: st.qp_linear_solver.clone(), reuse: st.qp_reuse, refine: st.qp_refine, hess_floor: st.hess_min_eig };
             let mut qp = plain.solve(&blocks, &ev.grad, &ev.c, &x, &ev.jac, &b, 0.0, &qo);
             stats.qp_iterations += u64::from(qp.iterations);
             let mut elastic = false;

@@ -38,8 +38,10 @@ macro_rules! dispatch {
         match $k {
             0..=2 => $f::<$m, 2>($($a),*),
             3..=4 => $f::<$m, 4>($($a),*),
-            5..=8 => $f::<$m, 8>($($a),*),
-            9..=12 => $f::<$m, 12>($($a),*),
+            5..=6 => $f::<$m, 6>($($a),*),
+            7..=8 => $f::<$m, 8>($($a),*),
+            9..=10 => $f::<$m, 10>($($a),*),
+            11..=12 => $f::<$m, 12>($($a),*),
             13..=16 => $f::<$m, 16>($($a),*),
             17..=24 => $f::<$m, 24>($($a),*),
             _ => $f::<$m, 32>($($a),*),
@@ -236,4 +238,266 @@ fn boundary_hess_n<M: OcpModel, const N: usize>(
         }
     }
     copy_hess(&s, 2 * nx + 1, out);
+}
+
+/// Which local variables z = (x, u) the node Hessian of a phase can depend on, found once per
+/// phase from full second derivatives at three pseudo-random points (a NaN counts as a
+/// dependence, so a failed probe only makes the support larger).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct NodeSupport {
+    /// Rows/columns of nonzero entries of the Hessian of a^T f + b L + mu^T g.
+    pub second: Vec<usize>,
+    /// Entries of nonzero gradient of a^T f + b L (the phase-duration row of the block).
+    pub first: Vec<usize>,
+    /// Rows/columns of nonzero entries of the Hessian of mu^T g alone (end-point blocks).
+    pub second_path: Vec<usize>,
+    /// The block's local coordinates: `second` united with `first`, sorted.
+    pub cols: Vec<usize>,
+}
+
+pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], ng: usize) -> NodeSupport {
+    let nz = nx + nu;
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut second, mut first, mut second_path) = (vec![false; nz], vec![false; nz], vec![false; nz]);
+    let mut h = vec![0.0; nz * nz];
+    for probe in 0..3 {
+        // Points of moderate, positive and mixed-sign values (speeds, angles, positions).
+        let scale = [0.5, 5.0, 20.0][probe];
+        let z: Vec<f64> = (0..nz).map(|_| scale * (0.2 + rnd()) * if probe == 2 && rnd() < 0.3 { -1.0 } else { 1.0 }).collect();
+        let a: Vec<f64> = (0..nx).map(|_| 0.5 + rnd()).collect();
+        let mu: Vec<f64> = (0..ng).map(|_| 0.5 + rnd()).collect();
+        node_hess(m, &z[..nx], &z[nx..], p, None, &a, 0.5 + rnd(), &mu, &mut h);
+        mark(&h, nz, &mut second);
+        node_hess(m, &z[..nx], &z[nx..], p, None, &vec![0.0; nx], 0.0, &mu, &mut h);
+        mark(&h, nz, &mut second_path);
+        let mut nf = NodeFirst { f: vec![0.0; nx], jf: vec![0.0; nx * nz], g: vec![0.0; ng], jg: vec![0.0; ng * nz], l: 0.0, gl: vec![0.0; nz] };
+        node_first(m, &z[..nx], &z[nx..], p, &mut nf);
+        for j in 0..nz {
+            let mut any = nf.gl[j] != 0.0 || !nf.gl[j].is_finite();
+            for i in 0..nx {
+                let v = nf.jf[i * nz + j];
+                any |= v != 0.0 || !v.is_finite();
+            }
+            first[j] |= any;
+        }
+    }
+    let idx = |v: &[bool]| (0..nz).filter(|&j| v[j]).collect::<Vec<_>>();
+    let cols = (0..nz).filter(|&j| second[j] || first[j]).collect();
+    NodeSupport { second: idx(&second), first: idx(&first), second_path: idx(&second_path), cols }
+}
+
+fn mark(h: &[f64], k: usize, out: &mut [bool]) {
+    for j in 0..k {
+        for i in 0..k {
+            let v = h[j * k + i];
+            if v != 0.0 || !v.is_finite() {
+                out[i] = true;
+                out[j] = true;
+            }
+        }
+    }
+}
+
+/// The node Hessian of [`node_hess`] on a reduced block: local coordinates `sup.cols` (then
+/// the duration T last, if given), second derivatives only over `second` (`sup.second`, or
+/// `sup.second_path` for an end-point block), the T row from first derivatives over
+/// `sup.first`: d2/dT dz (T phi) = dphi/dz and d2/dT2 = 0, phi = a^T f + b L.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn node_hess_reduced<M: OcpModel>(
+    m: &M,
+    x: &[f64],
+    u: &[f64],
+    p: &[f64],
+    t: Option<f64>,
+    a: &[f64],
+    b: f64,
+    mu: &[f64],
+    sup: &NodeSupport,
+    second: &[usize],
+    out: &mut [f64],
+) {
+    let kc = sup.cols.len();
+    let k = kc + usize::from(t.is_some());
+    out[..k * k].fill(0.0);
+    let pos: Vec<usize> = second.iter().map(|j| sup.cols.binary_search(j).unwrap_or(0)).collect();
+    if !second.is_empty() {
+        dispatch!(second.len(), node_hess_sub::<M>(m, x, u, p, t, a, b, mu, second, &pos, k, out));
+    }
+    if t.is_some() {
+        if !sup.first.is_empty() {
+            let fpos: Vec<usize> = sup.first.iter().map(|j| sup.cols.binary_search(j).unwrap_or(0)).collect();
+            dispatch!(sup.first.len(), node_grad_sub::<M>(m, x, u, p, a, b, &sup.first, &fpos, k, out));
+        }
+    }
+}
+
+/// Seed dual numbers for the local variables in `vars` only; the rest are constants.
+fn seeded<S: Copy, F: Fn(f64, usize) -> S, C: Fn(f64) -> S>(z: &[f64], vars: &[usize], seed: F, cst: C) -> Vec<S> {
+    let mut out: Vec<S> = z.iter().map(|&v| cst(v)).collect();
+    for (k, &j) in vars.iter().enumerate() {
+        out[j] = seed(z[j], k);
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn node_hess_sub<M: OcpModel, const N: usize>(
+    m: &M,
+    x: &[f64],
+    u: &[f64],
+    p: &[f64],
+    t: Option<f64>,
+    a: &[f64],
+    b: f64,
+    mu: &[f64],
+    vars: &[usize],
+    pos: &[usize],
+    k: usize,
+    out: &mut [f64],
+) {
+    let nx = x.len();
+    let z: Vec<f64> = x.iter().chain(u).copied().collect();
+    let zs = seeded(&z, vars, |v, i| Dual2SVec64::<N>::from_re(v).derivative(i), Dual2SVec64::<N>::from_re);
+    let zero = Dual2SVec64::<N>::from_re(0.0);
+    let mut s = zero;
+    if a.iter().any(|&v| v != 0.0) || b != 0.0 {
+        let mut f = vec![zero; nx];
+        m.dynamics(&zs[..nx], &zs[nx..], p, &mut f);
+        for (fi, &ai) in f.iter().zip(a) {
+            if ai != 0.0 {
+                s += *fi * ai;
+            }
+        }
+        if b != 0.0 {
+            s += m.lagrange(&zs[..nx], &zs[nx..], p) * b;
+        }
+        if let Some(tv) = t {
+            s *= tv;
+        }
+    }
+    if mu.iter().any(|&v| v != 0.0) {
+        let mut g = vec![zero; mu.len()];
+        m.path(&zs[..nx], &zs[nx..], p, &mut g);
+        for (gi, &mi) in g.iter().zip(mu) {
+            if mi != 0.0 {
+                s += *gi * mi;
+            }
+        }
+    }
+    if let Some(h) = &s.v2.0 {
+        for (jj, &pj) in pos.iter().enumerate() {
+            for (ii, &pi) in pos.iter().enumerate() {
+                out[pj * k + pi] = h[(ii, jj)];
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn node_grad_sub<M: OcpModel, const N: usize>(
+    m: &M,
+    x: &[f64],
+    u: &[f64],
+    p: &[f64],
+    a: &[f64],
+    b: f64,
+    vars: &[usize],
+    pos: &[usize],
+    k: usize,
+    out: &mut [f64],
+) {
+    let nx = x.len();
+    let z: Vec<f64> = x.iter().chain(u).copied().collect();
+    let zs = seeded(&z, vars, |v, i| DualSVec64::<N>::from_re(v).derivative(i), DualSVec64::<N>::from_re);
+    let zero = DualSVec64::<N>::from_re(0.0);
+    let mut f = vec![zero; nx];
+    m.dynamics(&zs[..nx], &zs[nx..], p, &mut f);
+    let mut s = zero;
+    for (fi, &ai) in f.iter().zip(a) {
+        if ai != 0.0 {
+            s += *fi * ai;
+        }
+    }
+    if b != 0.0 {
+        s += m.lagrange(&zs[..nx], &zs[nx..], p) * b;
+    }
+    if let Some(g) = &s.eps.0 {
+        let t = k - 1;
+        for (ii, &pi) in pos.iter().enumerate() {
+            out[t * k + pi] = g[ii];
+            out[pi * k + t] = g[ii];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocp::catalog;
+
+    /// The reduced node Hessian, scattered back, equals the full one at points off the probes.
+    fn check<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], ng: usize, z: &[f64]) {
+        let sup = node_support(m, nx, nu, p, ng);
+        let nz = nx + nu;
+        let a: Vec<f64> = (0..nx).map(|i| 0.3 + 0.1 * i as f64).collect();
+        let mu: Vec<f64> = (0..ng).map(|i| 0.7 - 0.05 * i as f64).collect();
+        let (b, t) = (0.8, 1.7);
+        let mut full = vec![0.0; (nz + 1) * (nz + 1)];
+        node_hess(m, &z[..nx], &z[nx..], p, Some(t), &a, b, &mu, &mut full);
+        let k = sup.cols.len() + 1;
+        let mut red = vec![0.0; k * k];
+        node_hess_reduced(m, &z[..nx], &z[nx..], p, Some(t), &a, b, &mu, &sup, &sup.second, &mut red);
+        let mut idx: Vec<usize> = sup.cols.clone();
+        idx.push(nz);
+        let mut back = vec![0.0; (nz + 1) * (nz + 1)];
+        for (jj, &j) in idx.iter().enumerate() {
+            for (ii, &i) in idx.iter().enumerate() {
+                back[j * (nz + 1) + i] = red[jj * k + ii];
+            }
+        }
+        for q in 0..full.len() {
+            assert!((full[q] - back[q]).abs() <= 1e-9 * (1.0 + full[q].abs()), "entry {q}: full {} reduced {} (support {sup:?})", full[q], back[q]);
+        }
+        // End-point block: the path part alone.
+        let mut fullp = vec![0.0; nz * nz];
+        node_hess(m, &z[..nx], &z[nx..], p, None, &[], 0.0, &mu, &mut fullp);
+        let es = NodeSupport { second: sup.second_path.clone(), cols: sup.second_path.clone(), ..NodeSupport::default() };
+        let ke = es.cols.len();
+        let mut rp = vec![0.0; ke * ke];
+        node_hess_reduced(m, &z[..nx], &z[nx..], p, None, &[], 0.0, &mu, &es, &es.second, &mut rp);
+        for j in 0..nz {
+            for i in 0..nz {
+                let r = match (es.cols.binary_search(&i), es.cols.binary_search(&j)) {
+                    (Ok(ii), Ok(jj)) => rp[jj * ke + ii],
+                    _ => 0.0,
+                };
+                assert!((fullp[j * nz + i] - r).abs() <= 1e-9 * (1.0 + r.abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn reduced_node_hessians_equal_the_full_ones() {
+        let p5 = catalog::ch5_three_region(1, 4);
+        for ph in &p5.ocp.phases {
+            let ng = p5.ocp.model.n_path(&ph.params);
+            check(&p5.ocp.model, 6, 1, &ph.params, ng, &[12.0, 3.0, 0.1, 0.4, 0.05, 0.01, 0.02]);
+        }
+        let p6 = catalog::ch6_four_region(1, 4);
+        for ph in &p6.ocp.phases {
+            let ng = p6.ocp.model.n_path(&ph.params);
+            check(&p6.ocp.model, 8, 2, &ph.params, ng, &[30.0, -2.0, 0.1, 17.0, 0.3, 0.05, 0.01, 0.4, 0.02, -0.3]);
+        }
+        let bd = catalog::bryson_denham_three_phase(4);
+        for ph in &bd.ocp.phases {
+            let ng = bd.ocp.model.n_path(&ph.params);
+            check(&bd.ocp.model, 2, 1, &ph.params, ng, &[0.05, 0.7, -1.5]);
+        }
+    }
 }

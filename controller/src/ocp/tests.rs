@@ -4,7 +4,7 @@
 use super::catalog::{self, Problem};
 use super::{Ocp, OcpModel, Phase, Transcription};
 use crate::models::Scalar;
-use crate::nlp::{Nlp, SqpSettings, SqpSolver, Status, WarmStart};
+use crate::nlp::{IpmSettings, IpmSolver, Nlp, SqpSettings, SqpSolver, Status, WarmStart};
 use crate::ocp::Guess;
 use std::time::Instant;
 
@@ -270,4 +270,103 @@ fn infeasible_vehicle_ocp_is_reported_as_infeasible() {
     assert!(r.stats.iterations <= 30, "{} iterations", r.stats.iterations);
     assert!(r.stats.residuals.feasibility > 1e-3, "an infeasible problem left a violation of {}", r.stats.residuals.feasibility);
     assert!(t0.elapsed().as_secs_f64() < 2.0);
+}
+
+// ---- The interior-point solver on the same problems -------------------------------------
+
+fn solve_ipm<M: OcpModel>(p: Problem<M>) -> (Transcription<M>, crate::nlp::sqp::SqpResult) {
+    let tr = Transcription::new(p.ocp).expect("transcription");
+    let x0 = tr.initial_point(&p.guess).expect("guess");
+    let r = IpmSolver::new(IpmSettings::default()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    (tr, r)
+}
+
+#[test]
+fn ipm_bryson_denham_h_mesh_is_exact() {
+    let (tr, r) = solve_ipm(catalog::bryson_denham(3, 4));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!((r.objective - 4.0).abs() < 1e-6, "J = {}", r.objective);
+    assert!(max_violation(&tr, &r.x) < 1e-8);
+    let (_, r30) = solve_ipm(catalog::bryson_denham(1, 30));
+    assert!(matches!(r30.status, Status::Converged | Status::Acceptable), "{:?}", r30.stats);
+    assert!((r30.objective - 4.0).abs() < 2e-2, "J = {}", r30.objective);
+}
+
+#[test]
+fn ipm_three_free_phases_find_the_junctions_superlinearly() {
+    // The SQP needs about 200 iterations here (linear convergence with clipped blocks); with
+    // the exact Hessian and inertia correction the interior-point method needs a few dozen.
+    let (tr, r) = solve_ipm(catalog::bryson_denham_three_phase(6));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!(r.stats.iterations <= 40, "{} iterations", r.stats.iterations);
+    assert!((r.objective - 4.0).abs() < 1e-5, "J = {}", r.objective);
+    let plan = tr.plan(&r.x);
+    for ph in &plan.phases {
+        assert!((ph.duration - 1.0 / 3.0).abs() < 5e-3, "durations {:?}", plan.phases.iter().map(|p| p.duration).collect::<Vec<_>>());
+    }
+}
+
+#[test]
+fn ipm_min_time_is_bang_bang_and_free_phase_times_sum_up() {
+    let (tr, r) = solve_ipm(catalog::min_time_double_integrator(10, 5));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!((r.objective - 2.0).abs() < 2e-2, "T = {}", r.objective);
+    let plan = tr.plan(&r.x);
+    let (_, u_early) = plan.sample(0.3);
+    let (_, u_late) = plan.sample(1.7);
+    assert!(u_early[0] < -0.99 && u_late[0] > 0.99, "u {u_early:?} {u_late:?}");
+    // Two free phases from a guess near the continuous split (T1 = T2 = 1).
+    let mut p = catalog::min_time_two_phase(4);
+    p.guess = Guess::StraightLine { from: vec![1.0, 0.0], to: vec![0.0, 0.0], u: vec![0.0], durations: vec![1.2, 1.2] };
+    let (tr, r) = solve_ipm(p);
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!((r.objective - 2.0).abs() < 2e-2, "T = {}", r.objective);
+    let plan = tr.plan(&r.x);
+    assert!((plan.phases[0].duration + plan.phases[1].duration - r.objective).abs() < 1e-9);
+    assert!(max_violation(&tr, &r.x) < 1e-8);
+}
+
+#[test]
+fn ipm_infeasible_problems_are_reported_quickly() {
+    let t0 = Instant::now();
+    let (_, r) = solve_ipm(catalog::infeasible_double_integrator());
+    assert_eq!(r.status, Status::Infeasible, "{:?}", r.stats);
+    assert!(r.stats.iterations <= 60, "{} iterations", r.stats.iterations);
+    let mut p = catalog::ch5_three_region(1, 5);
+    for ph in &mut p.ocp.phases {
+        ph.x_lo[5] = -0.05f64.to_radians();
+        ph.x_hi[5] = 0.05f64.to_radians();
+    }
+    let (_, r) = solve_ipm(p);
+    assert_eq!(r.status, Status::Infeasible, "{:?}", r.stats);
+    assert!(r.stats.iterations <= 60, "{} iterations", r.stats.iterations);
+    assert!(r.stats.residuals.feasibility > 1e-3);
+    assert!(t0.elapsed().as_secs_f64() < 2.0);
+}
+
+#[test]
+fn ipm_nan_from_the_model_is_a_status() {
+    let ocp = Ocp::new(LogModel, vec![Phase::new(1, 1, 5).duration(1.0, 1.0)]).initial_state(&[-1.0]);
+    let tr = Transcription::new(ocp).expect("transcription");
+    let g = Guess::StraightLine { from: vec![-1.0], to: vec![-1.0], u: vec![0.0], durations: vec![1.0] };
+    let x0 = tr.initial_point(&g).expect("guess");
+    let r = IpmSolver::new(IpmSettings::default()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    assert_eq!(r.status, Status::NumericalFailure);
+}
+
+#[test]
+fn ipm_vehicle_problems_solve_and_agree_with_the_sqp() {
+    let (tr, r) = solve_ipm(catalog::ch5_three_region(2, 5));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!(max_violation(&tr, &r.x) < 1e-7);
+    let (_, rs) = solve(catalog::ch5_three_region(2, 5));
+    assert!((r.objective - rs.objective).abs() < 1e-6 * rs.objective.abs(), "ipm {} sqp {}", r.objective, rs.objective);
+    let (tr, r) = solve_ipm(catalog::ch6_four_region(1, 8));
+    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
+    assert!(max_violation(&tr, &r.x) < 1e-7);
+    // Warm start from the solution: a few iterations back to the same point.
+    let r2 = IpmSolver::new(IpmSettings::default()).solve(&tr, &r.warm_start());
+    assert_eq!(r2.status, Status::Converged, "{:?}", r2.stats);
+    assert!(r2.stats.iterations <= 10, "{}", r2.stats.iterations);
+    assert!((r2.objective - r.objective).abs() < 1e-5 * r.objective.abs(), "{} vs {}", r2.objective, r.objective);
 }

@@ -8,7 +8,7 @@
 //! The Lagrangian Hessian is one dense block per collocation point over (x_k, u_k, T^i), one
 //! per constrained end point, and one over (x(0), x(T_p), T_p) for the Mayer and event terms.
 
-use super::derivs::{self, BoundaryFirst, NodeFirst, MAX_BLOCK};
+use super::derivs::{self, BoundaryFirst, NodeFirst, NodeSupport, MAX_BLOCK};
 use super::guess::Guess;
 use super::lgr::Lgr;
 use super::{Ocp, OcpError, OcpModel};
@@ -37,6 +37,10 @@ struct PhaseLayout {
     intervals: Vec<Interval>,
     ng: usize,
     row0: usize,
+    /// Where the node Hessians of this phase can be nonzero (the blocks' coordinates).
+    sup: NodeSupport,
+    /// The same for the end-point path-constraint block.
+    end_sup: NodeSupport,
 }
 
 /// The transcribed NLP of an [`Ocp`].
@@ -209,7 +213,9 @@ impl<M: OcpModel> Transcription<M> {
             }
             let n_col = first;
             let ng = ocp.model.n_path(&ph.params);
-            phases.push(PhaseLayout { var0: var, n_col, intervals, ng, row0: row });
+            let sup = derivs::node_support(&ocp.model, nx, nu, &ph.params, ng);
+            let end_sup = NodeSupport { second: sup.second_path.clone(), cols: sup.second_path.clone(), ..NodeSupport::default() };
+            phases.push(PhaseLayout { var0: var, n_col, intervals, ng, row0: row, sup, end_sup });
             var += n_col * (nx + nu) + nx + 1;
             row += n_col * (nx + ng) + if ph.constrain_end { ng } else { 0 };
         }
@@ -300,7 +306,7 @@ impl<M: OcpModel> Transcription<M> {
                             jac.push((row + nx + r, self.xi(ph, p) + e));
                         }
                     }
-                    let mut coords: Vec<Vec<usize>> = (0..nx + nu).map(|e| vec![self.xi(ph, p) + e]).collect();
+                    let mut coords: Vec<Vec<usize>> = l.sup.cols.iter().map(|&e| vec![self.xi(ph, p) + e]).collect();
                     coords.push(vec![ti]);
                     blocks.push(HessBlock { coords });
                 }
@@ -317,7 +323,7 @@ impl<M: OcpModel> Transcription<M> {
                         jac.push((row + r, ul + e));
                     }
                 }
-                let coords = (0..nx).map(|e| vec![xe + e]).chain((0..nu).map(|e| vec![ul + e])).collect();
+                let coords = l.end_sup.cols.iter().map(|&e| vec![if e < nx { xe + e } else { ul + e - nx }]).collect();
                 blocks.push(HessBlock { coords });
             }
         }
@@ -697,8 +703,9 @@ impl<M: OcpModel> Nlp for Transcription<M> {
                     }
                     let mu = &lambda[row + nx..row + nx + ng];
                     let out = &mut blocks[b];
-                    out.resize((nz + 1) * (nz + 1), 0.0);
-                    derivs::node_hess(m, &x[xa..xa + nx], &x[xa + nx..xa + nz], par, Some(tph), &a, sigma * s * lg.weights[k], mu, out);
+                    let kb = l.sup.cols.len() + 1;
+                    out.resize(kb * kb, 0.0);
+                    derivs::node_hess_reduced(m, &x[xa..xa + nx], &x[xa + nx..xa + nz], par, Some(tph), &a, sigma * s * lg.weights[k], mu, &l.sup, &l.sup.second, out);
                     b += 1;
                 }
             }
@@ -707,8 +714,9 @@ impl<M: OcpModel> Nlp for Transcription<M> {
                 let xe = self.x_end(ph);
                 let ul = self.ui(ph, l.n_col - 1);
                 let out = &mut blocks[b];
-                out.resize(nz * nz, 0.0);
-                derivs::node_hess(m, &x[xe..xe + nx], &x[ul..ul + nu], par, None, &[], 0.0, &lambda[row..row + ng], out);
+                let kb = l.end_sup.cols.len();
+                out.resize(kb * kb, 0.0);
+                derivs::node_hess_reduced(m, &x[xe..xe + nx], &x[ul..ul + nu], par, None, &[], 0.0, &lambda[row..row + ng], &l.end_sup, &l.end_sup.second, out);
                 b += 1;
             }
         }

@@ -1,0 +1,248 @@
+//! The interior-point method's primal-dual KKT matrix and its sparse LDL^T with inertia.
+//!
+//! ```text
+//!   [ W + D_x    J^T ] [dx]   [r_x]
+//!   [ J         -D_c ] [dl] = [r_c]
+//! ```
+//!
+//! over the free variables (fixed variables are left out) and every constraint row. W is the
+//! Lagrangian Hessian assembled from the NLP's dense blocks, D_x and D_c are diagonals the
+//! solver sets every iteration (barrier terms plus regularisation). The sparsity is laid out
+//! once per NLP, with a map from every Hessian-block and Jacobian entry to its position, so an
+//! iteration only refills values. The factorisation is faer's simplicial sparse LDL^T in an
+//! AMD ordering without pivoting; the signs of D give the inertia, which the solver needs to
+//! know the step is a descent direction (Wachter & Biegler 2006, Sec. 3.1).
+
+use super::{HessBlock, Nlp};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side, Spec};
+
+/// Inertia of a factorised KKT matrix: counts of positive, negative and zero pivots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Inertia {
+    pub pos: usize,
+    pub neg: usize,
+    pub zero: usize,
+}
+
+pub(crate) struct Kkt {
+    pub nf: usize,
+    pub m: usize,
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+    values: Vec<f64>,
+    /// Position of each KKT diagonal entry in `values`.
+    diag: Vec<usize>,
+    /// (block, column-major index in the block, position) of every Hessian contribution.
+    hess_scatter: Vec<(usize, usize, usize)>,
+    /// Position of each Jacobian entry (or `usize::MAX` for a fixed variable's column).
+    jac_pos: Vec<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    work: MemBuffer,
+}
+
+impl Kkt {
+    /// Lay out the KKT sparsity of `nlp` with the variables `fixed[j]` left out.
+    pub fn new<P: Nlp + ?Sized>(nlp: &P, fixed: &[bool]) -> Result<Self, String> {
+        let (n, m) = (nlp.n(), nlp.m());
+        let mut col_of_var = vec![usize::MAX; n];
+        let mut nf = 0;
+        for j in 0..n {
+            if !fixed[j] {
+                col_of_var[j] = nf;
+                nf += 1;
+            }
+        }
+        let dim = nf + m;
+        // Upper-triangle coordinates (row <= col) of every contribution.
+        let mut coords: Vec<(usize, usize)> = (0..dim).map(|j| (j, j)).collect();
+        let mut hess_contrib: Vec<(usize, usize, usize, usize)> = Vec::new();
+        for (bi, blk) in nlp.hess_blocks().iter().enumerate() {
+            hess_block_coords(blk, bi, &col_of_var, &mut hess_contrib);
+        }
+        coords.extend(hess_contrib.iter().map(|c| (c.0, c.1)));
+        let jac = nlp.jac_structure();
+        for &(i, j) in jac {
+            if j < n && i < m && col_of_var[j] != usize::MAX {
+                coords.push((col_of_var[j], nf + i));
+            }
+        }
+        let mut pos = coords.clone();
+        pos.sort_unstable_by_key(|&(r, c)| (c, r));
+        pos.dedup();
+        let mut colptr = vec![0usize; dim + 1];
+        for &(_, c) in &pos {
+            colptr[c + 1] += 1;
+        }
+        for j in 0..dim {
+            colptr[j + 1] += colptr[j];
+        }
+        let rowval: Vec<usize> = pos.iter().map(|p| p.0).collect();
+        let find = |r: usize, c: usize| -> usize {
+            let (lo, hi) = (colptr[c], colptr[c + 1]);
+            lo + rowval[lo..hi].binary_search(&r).unwrap_or(0)
+        };
+        let diag = (0..dim).map(|j| find(j, j)).collect();
+        let hess_scatter = hess_contrib.iter().map(|&(r, c, bi, li)| (bi, li, find(r, c))).collect();
+        let jac_pos = jac
+            .iter()
+            .map(|&(i, j)| {
+                if j < n && i < m && col_of_var[j] != usize::MAX {
+                    find(col_of_var[j], nf + i)
+                } else {
+                    usize::MAX
+                }
+            })
+            .collect();
+        let symb = SymbolicSparseColMatRef::new_checked(dim, dim, &colptr, None, &rowval);
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        let symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params)
+            .map_err(|e| format!("KKT symbolic factorisation: {e:?}"))?;
+        let l_values = vec![0.0; symbolic.len_val()];
+        if std::env::var_os("AGV_KKT_INFO").is_some() {
+            eprintln!("kkt dim={dim} nnz(upper)={} nnz(L)={}", rowval.len(), symbolic.len_val());
+        }
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Spec::<LdltParams, f64>::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let values = vec![0.0; rowval.len()];
+        Ok(Self {
+            nf,
+            m,
+            colptr,
+            rowval,
+            values,
+            diag,
+            hess_scatter,
+            jac_pos,
+            symbolic,
+            l_values,
+            work: MemBuffer::new(req),
+        })
+    }
+
+    pub fn dim(&self) -> usize {
+        self.nf + self.m
+    }
+
+    /// Fill the matrix: Hessian blocks, Jacobian values and the two diagonals (`dx` over the
+    /// free variables, `dc` over the rows; the matrix gets +dx and -dc).
+    pub fn fill(&mut self, blocks: &[Vec<f64>], jac: &[f64], dx: &[f64], dc: &[f64]) {
+        self.values.fill(0.0);
+        for &(bi, li, p) in &self.hess_scatter {
+            self.values[p] += blocks[bi][li];
+        }
+        for (k, &p) in self.jac_pos.iter().enumerate() {
+            if p != usize::MAX {
+                self.values[p] += jac[k];
+            }
+        }
+        for j in 0..self.nf {
+            self.values[self.diag[j]] += dx[j];
+        }
+        for i in 0..self.m {
+            self.values[self.diag[self.nf + i]] -= dc[i];
+        }
+    }
+
+    /// Subtract `delta` from the diagonal of the constraint block.
+    pub fn shift_dual(&mut self, delta: f64) {
+        for i in 0..self.m {
+            self.values[self.diag[self.nf + i]] -= delta;
+        }
+    }
+
+    /// Factorise; `None` on an exactly zero pivot (singular in this ordering).
+    pub fn factor(&mut self) -> Option<Inertia> {
+        let dim = self.dim();
+        let symb = SymbolicSparseColMatRef::new_checked(dim, dim, &self.colptr, None, &self.rowval);
+        let a = SparseColMatRef::new(symb, &self.values);
+        let ok = self
+            .symbolic
+            .factorize_numeric_ldlt(
+                &mut self.l_values,
+                a,
+                Side::Upper,
+                LdltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.work),
+                Spec::<LdltParams, f64>::default(),
+            )
+            .is_ok();
+        if !ok {
+            return None;
+        }
+        let SymbolicCholeskyRaw::Simplicial(s) = self.symbolic.raw() else { return None };
+        let cp = s.col_ptr();
+        let mut inertia = Inertia { pos: 0, neg: 0, zero: 0 };
+        for j in 0..dim {
+            let d = self.l_values[cp[j]];
+            if !d.is_finite() {
+                return None;
+            }
+            if d > 0.0 {
+                inertia.pos += 1;
+            } else if d < 0.0 {
+                inertia.neg += 1;
+            } else {
+                inertia.zero += 1;
+            }
+        }
+        Some(inertia)
+    }
+
+    /// Solve with the last factorisation, in place.
+    pub fn solve(&mut self, rhs: &mut [f64]) {
+        let n = rhs.len();
+        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
+        ldlt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(rhs, n, 1), Par::Seq, MemStack::new(&mut self.work));
+    }
+
+    /// y = K x with the matrix as filled (for iterative refinement).
+    pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for c in 0..self.dim() {
+            for p in self.colptr[c]..self.colptr[c + 1] {
+                let r = self.rowval[p];
+                let v = self.values[p];
+                y[r] += v * x[c];
+                if r != c {
+                    y[c] += v * x[r];
+                }
+            }
+        }
+    }
+}
+
+/// Upper-triangle KKT coordinates of one Hessian block's contributions (see [`HessBlock`]).
+fn hess_block_coords(blk: &HessBlock, bi: usize, col: &[usize], out: &mut Vec<(usize, usize, usize, usize)>) {
+    let k = blk.dim();
+    for j in 0..k {
+        for i in 0..=j {
+            for &g in &blk.coords[i] {
+                for &h in &blk.coords[j] {
+                    if i == j && g > h {
+                        continue;
+                    }
+                    let (cg, ch) = (col[g], col[h]);
+                    if cg == usize::MAX || ch == usize::MAX {
+                        continue;
+                    }
+                    out.push((cg.min(ch), cg.max(ch), bi, j * k + i));
+                }
+            }
+        }
+    }
+}
