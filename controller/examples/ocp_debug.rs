@@ -51,13 +51,21 @@ fn main() {
             let mut ocp2 = p.ocp.clone();
             let Ok(tr) = Transcription::new(p.ocp) else { return };
             let Ok(x0) = tr.initial_point(&g) else { return };
-            let quiet = SqpSettings { verbose: false, ..settings.clone() };
-            let r = SqpSolver::new(quiet).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+            let ipm = std::env::var("AGV_NLP").as_deref() == Ok("ipm");
+            let solve = |tr: &Transcription<_>, w: &WarmStart, verbose: bool| {
+                if ipm {
+                    IpmSolver::new(IpmSettings { verbose, ..IpmSettings::default() }).solve(tr, w)
+                } else {
+                    SqpSolver::new(SqpSettings { verbose, ..settings.clone() }).solve(tr, w)
+                }
+            };
+            let r = solve(&tr, &WarmStart { x: x0, ..Default::default() }, false);
+            eprintln!("cold: {:?} J={:.12e} it={} {:.1} ms", r.status, r.objective, r.stats.iterations, r.stats.solve_time * 1e3);
             ocp2.initial_state[1] = Some(0.3);
             ocp2.initial_state[2] = Some(1f64.to_radians());
             ocp2.initial_state[3] = Some(15.2);
             let Ok(tr2) = Transcription::new(ocp2) else { return };
-            let r2 = SqpSolver::new(settings).solve(&tr2, &r.warm_start());
+            let r2 = solve(&tr2, &r.warm_start(), settings.verbose);
             eprintln!("{:?} J={:.12e} {:?}", r2.status, r2.objective, r2.stats);
         }
         _ => run(catalog::ch6_four_region(i, d), settings),
