@@ -5,12 +5,15 @@
 # sets of Table 5.4 at 20 m/s. Writes results/ch5/<case>/ and prints the table with the
 # thesis's expected outcome next to ours.
 # Usage: scripts/ch5-cases.sh [case-name-filter]
+# Environment: AGV_RUN_ARGS adds arguments to every run (e.g. "--nlp-solver ipm"),
+# AGV_CH5_OUT replaces the output folder results/ch5.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 fmu="$(scripts/build-fmu.sh | tail -n 1)"
 agv="$(scripts/build-agv.sh | tail -n 1)"
-out="$root/results/ch5"
+out="${AGV_CH5_OUT:-$root/results/ch5}"
+extra="${AGV_RUN_ARGS:-}"
 mkdir -p "$out"
 filter="${1:-}"
 
@@ -35,7 +38,7 @@ for c in "${cases[@]}"; do
   [[ -n "$filter" && "$name" != *"$filter"* ]] && continue
   echo "== $name (thesis: $expected)" >&2
   # shellcheck disable=SC2086
-  "$agv" run $args --fmu "$fmu" --out "$out/$name" >&2 || echo "   run failed" >&2
+  "$agv" run $args $extra --fmu "$fmu" --out "$out/$name" >&2 || echo "   run failed" >&2
   echo "$expected" > "$out/$name/expected.txt"
 done
 python3 - "$out" <<'PY'

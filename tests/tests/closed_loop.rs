@@ -20,6 +20,7 @@ fn plant_fmu() -> Fmu {
 fn config(name: &str, speed: f64, range: f64) -> RunConfig {
     let mut cfg = RunConfig::new(Scenario::load(name).unwrap(), Some(speed), Some(range), &Limits::default_hmmwv());
     cfg.mpc.sqp.time_limit = f64::INFINITY;
+    cfg.mpc.ipm.time_limit = f64::INFINITY;
     cfg
 }
 

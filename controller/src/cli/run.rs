@@ -48,6 +48,9 @@ pub struct RunArgs {
     /// solves and the previous plan has become unsafe; 0 turns it off [default: 0].
     #[arg(long)]
     pub least_violation_max: Option<f64>,
+    /// NLP solver of the OCPs.
+    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Sqp)]
+    pub nlp_solver: crate::nlp::NlpSolverKind,
 }
 
 /// Run `agv run`.
@@ -80,7 +83,9 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(b) = args.solve_budget {
         anyhow::ensure!(b > 0.0, "--solve-budget must be positive");
         cfg.mpc.sqp.time_limit = b;
+        cfg.mpc.ipm.time_limit = b;
     }
+    cfg.mpc.nlp_solver = args.nlp_solver;
     if let Some(v) = args.least_violation_max {
         anyhow::ensure!(v >= 0.0 && v.is_finite(), "--least-violation-max must be a non-negative number of metres");
         cfg.mpc.least_violation_max = v;

@@ -6,6 +6,7 @@
 use super::{SolveRecord, StepPlan};
 use crate::characterize::Limits;
 use crate::nlp::sqp::{SqpSettings, SqpSolver, Status, WarmStart};
+use crate::nlp::{IpmSettings, IpmSolver, NlpSolverKind};
 use crate::ocp::formulations::{vertex_mean, ConstantSpeedOcp, Target};
 use crate::ocp::{Ocp, Phase, Transcription};
 use crate::perception::{PartitionKind, Perception};
@@ -42,6 +43,11 @@ pub struct Settings {
     /// iterations and 1 s per solve (an over-budget solve falls back to the previous plan);
     /// the environment variable AGV_SQP_VERBOSE prints the iterations.
     pub sqp: SqpSettings,
+    /// Interior-point settings, the same tolerances and budget as `sqp`; AGV_IPM_VERBOSE
+    /// prints the iterations.
+    pub ipm: IpmSettings,
+    /// The NLP solver of every OCP (default: the SQP).
+    pub nlp_solver: NlpSolverKind,
     /// Solve the sequences on this many threads (0: available cores).
     pub threads: usize,
     /// When no OCP of either partition solves and the rest of the previous plan leaves the
@@ -75,6 +81,8 @@ impl Settings {
             sigma: 5.0,
             degree: 5,
             sqp: SqpSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_SQP_VERBOSE").is_some(), ..SqpSettings::mpc() },
+            ipm: IpmSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_IPM_VERBOSE").is_some(), ..IpmSettings::mpc() },
+            nlp_solver: NlpSolverKind::Sqp,
             threads: 0,
             least_violation_max: 0.0,
         }
@@ -294,7 +302,21 @@ impl ConstantSpeedMpc {
             Err(e) => return fail(format!("guess: {e}"), started),
         };
         let warm = WarmStart { x: xinit, ..Default::default() };
-        let res = SqpSolver::new(s.sqp.clone()).solve(&tr, &warm);
+        let res = match s.nlp_solver {
+            NlpSolverKind::Sqp => SqpSolver::new(s.sqp.clone()).solve(&tr, &warm),
+            NlpSolverKind::Ipm => IpmSolver::new(s.ipm.clone()).solve(&tr, &warm),
+            NlpSolverKind::IpmSqp => {
+                let r = IpmSolver::new(s.ipm.clone()).solve(&tr, &warm);
+                if matches!(r.status, Status::Converged | Status::Acceptable) {
+                    r
+                } else {
+                    let left = (s.sqp.time_limit - started.elapsed().as_secs_f64()).max(1e-3);
+                    let mut r2 = SqpSolver::new(SqpSettings { time_limit: left, ..s.sqp.clone() }).solve(&tr, &warm);
+                    r2.stats.iterations += r.stats.iterations;
+                    r2
+                }
+            }
+        };
         let ok = matches!(res.status, Status::Converged | Status::Acceptable);
         let plan = tr.plan(&res.x);
         if let Some(dir) = std::env::var_os("AGV_DUMP_OCP") {

@@ -13,6 +13,20 @@ pub mod sqp;
 pub use ipm::{IpmSettings, IpmSettingsBuilder, IpmSolver};
 pub use sqp::{SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStats, Status, WarmStart};
 
+/// Which NLP solver an OCP is handed to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NlpSolverKind {
+    /// SQP with Clarabel QPs and per-block PSD clipping ([`SqpSolver`]).
+    #[default]
+    Sqp,
+    /// Primal-dual interior point with the exact Hessian ([`IpmSolver`]).
+    Ipm,
+    /// The interior-point method, and the SQP from the same start where it ends neither
+    /// converged nor acceptable.
+    IpmSqp,
+}
+
 /// A model or NLP function produced a NaN or an infinity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("non-finite value from a model evaluation")]
