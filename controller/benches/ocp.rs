@@ -26,6 +26,14 @@ fn ipm(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
     IpmSolver::new(IpmSettings::default()).solve(tr, w)
 }
 
+fn sqp_mpc(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
+    SqpSolver::new(SqpSettings::mpc()).solve(tr, w)
+}
+
+fn ipm_mpc(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
+    IpmSolver::new(IpmSettings::mpc()).solve(tr, w)
+}
+
 fn group<M: OcpModel + Clone>(c: &mut Criterion, name: &str, p: Problem<M>, moved: fn(&mut Ocp<M>)) {
     let guess = p.guess.clone();
     let mut ocp2 = p.ocp.clone();
@@ -36,7 +44,10 @@ fn group<M: OcpModel + Clone>(c: &mut Criterion, name: &str, p: Problem<M>, move
     let cold = WarmStart { x: x0, ..Default::default() };
     let mut g = c.benchmark_group(name);
     g.sample_size(20);
-    for (label, solve) in [("sqp", sqp as fn(&dyn agv::nlp::Nlp, &WarmStart) -> SqpResult), ("ipm", ipm)] {
+    type Solve = fn(&dyn agv::nlp::Nlp, &WarmStart) -> SqpResult;
+    // Default tolerances (stationarity 1e-6, feasibility 1e-8) and the MPC's (1e-4, 1e-6).
+    let solvers: [(&str, Solve); 4] = [("sqp", sqp), ("ipm", ipm), ("sqp_mpc_tol", sqp_mpc), ("ipm_mpc_tol", ipm_mpc)];
+    for (label, solve) in solvers {
         let sol = solve(&tr, &cold);
         let warm = sol.warm_start();
         let r2 = solve(&tr2, &warm);
