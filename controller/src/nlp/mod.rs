@@ -1,8 +1,15 @@
-//! Sparse nonlinear programs and the SQP solver that solves them with Clarabel QP subproblems.
+//! Sparse nonlinear programs and their two solvers.
 //!
 //! The problem data is the [`Nlp`] trait: bounds, a fixed Jacobian sparsity, and a Lagrangian
-//! Hessian given as a sum of small dense blocks (one per collocation node for an OCP), each of
-//! which the solver makes positive semidefinite on its own before assembling the QP.
+//! Hessian given as a sum of small dense blocks (one per collocation node for an OCP).
+//! - [`SqpSolver`] (`sqp`, `qp`, `psd`): SQP with Clarabel QP subproblems; each Hessian block
+//!   is made positive semidefinite on its own before the QP is assembled; elastic mode for
+//!   inconsistent linearisations.
+//! - [`IpmSolver`] (`ipm`, `kkt`): IPOPT's primal-dual interior-point method with a filter line
+//!   search; one sparse LDL^T of the KKT matrix per iteration with the exact Hessian and an
+//!   inertia correction.
+//!
+//! Both return [`sqp::SqpResult`] with a [`Status`]; [`NlpSolverKind`] picks one.
 
 pub mod ipm;
 mod kkt;

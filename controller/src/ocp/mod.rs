@@ -3,7 +3,8 @@
 //!
 //! Build an [`Ocp`] from a model implementing [`OcpModel`] and one [`Phase`] per region of the
 //! sequence, transcribe it with [`Transcription::new`], pick an initial point with a [`Guess`],
-//! solve with [`crate::nlp::SqpSolver`], and read the result with [`Transcription::plan`].
+//! solve with [`crate::nlp::SqpSolver`] or [`crate::nlp::IpmSolver`], and read the result with
+//! [`Transcription::plan`].
 //!
 //! ```text
 //! let model = VariableSpeedOcp::new(target, (x0[0], x0[1]));          // or ConstantSpeedOcp
