@@ -13,179 +13,22 @@
 //! violation is above the acceptable level), and no NLP scaling (the OCPs are scaled by
 //! their formulations).
 
+mod bounds;
+mod filter;
+mod inertia;
+mod settings;
+
+pub use settings::{IpmSettings, IpmSettingsBuilder};
+
 use super::kkt::Kkt;
 use super::sqp::{Residuals, SqpResult, SqpStats, Status, WarmStart};
 use super::Nlp;
-use serde::{Deserialize, Serialize};
+use bounds::{fraction_to_boundary, mult_fraction, RowKind, Side};
+use filter::{filter_verdict, DELTA_SWITCH, GAMMA_PHI, GAMMA_THETA, KAPPA_SOC, S_PHI, S_THETA};
 use std::time::Instant;
 
-/// Settings of [`IpmSolver`]. Build with [`IpmSettings::builder`] or take [`Default`];
-/// the defaults are IPOPT's where IPOPT has the option.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct IpmSettings {
-    /// Maximum iterations (default 300).
-    pub max_iter: usize,
-    /// Wall-time limit [s] (default: none).
-    pub time_limit: f64,
-    /// Termination, as the SQP's: stationarity (scaled by s_d, default 1e-6), constraint
-    /// violation (absolute, default 1e-8) and complementarity (scaled, default 1e-6).
-    pub tol_stationarity: f64,
-    pub tol_feasibility: f64,
-    pub tol_complementarity: f64,
-    /// Acceptable level (defaults 1e-4, 1e-6, 1e-4) held for `acceptable_iter` iterations
-    /// (default 10).
-    pub acceptable_stationarity: f64,
-    pub acceptable_feasibility: f64,
-    pub acceptable_complementarity: f64,
-    pub acceptable_iter: usize,
-    /// Initial barrier parameter (default 0.1).
-    pub mu_init: f64,
-    /// Initial barrier parameter when the start has multipliers (default 1e-4).
-    pub mu_init_warm: f64,
-    /// Barrier decrease: mu <- max(mu_min, min(kappa_mu mu, mu^theta_mu)) (defaults 0.2, 1.5).
-    pub kappa_mu: f64,
-    pub theta_mu: f64,
-    /// Smallest fraction-to-the-boundary parameter tau (default 0.99).
-    pub tau_min: f64,
-    /// Push of the starting point into the bounds, absolute and relative to the bound range
-    /// (IPOPT's bound_push and bound_frac, default 1e-2 each; 1e-5 for a warm start).
-    pub bound_push: f64,
-    pub bound_push_warm: f64,
-    /// Largest least-squares multiplier estimate kept at a cold start (default 1e3).
-    pub constr_mult_init_max: f64,
-    /// Second-order corrections tried after a rejected full step (default 4).
-    pub max_soc: usize,
-    /// Steps that end as `Infeasible` after this many consecutive iterations in which the
-    /// line search needed the violation to decrease and it barely did (default 15).
-    pub infeasible_iter: usize,
-    /// Print one line per iteration to stderr (default false).
-    pub verbose: bool,
-}
-
-impl Default for IpmSettings {
-    fn default() -> Self {
-        Self {
-            max_iter: 300,
-            time_limit: f64::INFINITY,
-            tol_stationarity: 1e-6,
-            tol_feasibility: 1e-8,
-            tol_complementarity: 1e-6,
-            acceptable_stationarity: 1e-4,
-            acceptable_feasibility: 1e-6,
-            acceptable_complementarity: 1e-4,
-            acceptable_iter: 10,
-            mu_init: 0.1,
-            mu_init_warm: 1e-4,
-            kappa_mu: 0.2,
-            theta_mu: 1.5,
-            tau_min: 0.99,
-            bound_push: 1e-2,
-            bound_push_warm: 1e-5,
-            constr_mult_init_max: 1e3,
-            max_soc: 4,
-            infeasible_iter: 15,
-            verbose: false,
-        }
-    }
-}
-
-impl IpmSettings {
-    pub fn builder() -> IpmSettingsBuilder {
-        IpmSettingsBuilder(Self::default())
-    }
-
-    /// Preset for MPC re-solves, the tolerances of [`super::SqpSettings::mpc`].
-    pub fn mpc() -> Self {
-        Self { tol_stationarity: 1e-4, tol_feasibility: 1e-6, tol_complementarity: 1e-4, ..Self::default() }
-    }
-}
-
-/// Builder for [`IpmSettings`].
-#[derive(Clone, Debug)]
-pub struct IpmSettingsBuilder(IpmSettings);
-
-macro_rules! setters {
-    ($($name:ident : $t:ty),*) => {
-        impl IpmSettingsBuilder {
-            $(pub fn $name(mut self, v: $t) -> Self { self.0.$name = v; self })*
-            pub fn build(self) -> IpmSettings { self.0 }
-        }
-    };
-}
-setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
-    tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
-    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64,
-    kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
-    constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool);
-
-// Filter line-search constants (Wachter & Biegler 2006, Sec. 2.3; IPOPT's defaults).
-const GAMMA_THETA: f64 = 1e-5;
-const GAMMA_PHI: f64 = 1e-8;
-const DELTA_SWITCH: f64 = 1.0;
-const S_THETA: f64 = 1.1;
-const S_PHI: f64 = 2.3;
-const ETA_PHI: f64 = 1e-8;
-const KAPPA_SOC: f64 = 0.99;
 const KAPPA_EPS: f64 = 10.0;
 const KAPPA_SIGMA: f64 = 1e10;
-// Inertia correction (Sec. 3.1).
-const DELTA_W_INIT: f64 = 1e-4;
-const DELTA_W_MIN: f64 = 1e-20;
-const DELTA_W_MAX: f64 = 1e40;
-const KAPPA_W_MINUS: f64 = 1.0 / 3.0;
-const KAPPA_W_PLUS: f64 = 8.0;
-const KAPPA_W_PLUS_FIRST: f64 = 100.0;
-const DELTA_C: f64 = 1e-8;
-
-/// How a constraint row enters the barrier problem.
-#[derive(Clone, Copy, PartialEq)]
-enum RowKind {
-    /// c_i(x) = c_lo_i.
-    Eq,
-    /// c_i(x) - s_i = 0 with c_lo_i <= s_i <= c_hi_i (one bound may be infinite).
-    Ineq,
-    /// No finite bound: the row is ignored, its multiplier stays 0.
-    Free,
-}
-
-/// One side of a bounded quantity (a variable or a slack): value - bound >= 0 or
-/// bound - value >= 0, with its multiplier.
-struct Side {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    has_lo: Vec<bool>,
-    has_hi: Vec<bool>,
-}
-
-impl Side {
-    fn new(lo: Vec<f64>, hi: Vec<f64>, active: &[bool]) -> Self {
-        let has_lo = lo.iter().zip(active).map(|(v, &a)| a && v.is_finite()).collect();
-        let has_hi = hi.iter().zip(active).map(|(v, &a)| a && v.is_finite()).collect();
-        Self { lo, hi, has_lo, has_hi }
-    }
-    /// Move v strictly inside its bounds (IPOPT's bound_push / bound_frac, Sec. 3.6).
-    fn push_inside(&self, j: usize, v: f64, push: f64) -> f64 {
-        let (l, h) = (self.lo[j], self.hi[j]);
-        let (hl, hh) = (self.has_lo[j], self.has_hi[j]);
-        let mut v = v;
-        if hl && hh {
-            let pl = (push * l.abs().max(1.0)).min(push * (h - l));
-            let ph = (push * h.abs().max(1.0)).min(push * (h - l));
-            v = v.clamp(l + pl, h - ph);
-        } else if hl {
-            v = v.max(l + push * l.abs().max(1.0));
-        } else if hh {
-            v = v.min(h - push * h.abs().max(1.0));
-        }
-        v
-    }
-    fn gap_lo(&self, j: usize, v: f64) -> f64 {
-        v - self.lo[j]
-    }
-    fn gap_hi(&self, j: usize, v: f64) -> f64 {
-        self.hi[j] - v
-    }
-}
 
 /// The interior-point solver.
 pub struct IpmSolver {
@@ -202,28 +45,6 @@ struct Point {
     vu: Vec<f64>,
 }
 
-fn fraction_to_boundary(tau: f64, v: &[f64], dv: &[f64], lo: &[f64], hi: &[f64], has_lo: &[bool], has_hi: &[bool]) -> f64 {
-    let mut a = 1.0f64;
-    for j in 0..v.len() {
-        if has_lo[j] && dv[j] < 0.0 {
-            a = a.min(-tau * (v[j] - lo[j]) / dv[j]);
-        }
-        if has_hi[j] && dv[j] > 0.0 {
-            a = a.min(tau * (hi[j] - v[j]) / dv[j]);
-        }
-    }
-    a
-}
-
-fn mult_fraction(tau: f64, z: &[f64], dz: &[f64], has: &[bool]) -> f64 {
-    let mut a = 1.0f64;
-    for j in 0..z.len() {
-        if has[j] && dz[j] < 0.0 {
-            a = a.min(-tau * z[j] / dz[j]);
-        }
-    }
-    a
-}
 
 impl IpmSolver {
     pub fn new(settings: IpmSettings) -> Self {
@@ -395,9 +216,7 @@ impl IpmSolver {
         let theta0 = theta_of(&c, &p.s);
         let theta_max = 1e4 * theta0.max(1.0);
         let theta_min = 1e-4 * theta0.max(1.0);
-        let mut delta_w_last = 0.0f64;
-        let mut last_needed = false;
-        let mut jac_degenerate = false;
+        let mut inertia = inertia::InertiaCorrection::default();
         let mut acceptable_count = 0usize;
         let mut infeasible_count = 0usize;
         let mut jt_lam = vec![0.0; n];
@@ -419,8 +238,8 @@ impl IpmSolver {
             let r = res.0;
             if st.verbose {
                 eprintln!(
-                    "ipm {iter:3} f={f:.10e} feas={:.2e} stat={:.2e} compl={:.2e} mu={mu:.1e} dw={delta_w_last:.1e}",
-                    r.feasibility, r.stationarity, r.complementarity
+                    "ipm {iter:3} f={f:.10e} feas={:.2e} stat={:.2e} compl={:.2e} mu={mu:.1e} dw={:.1e}",
+                    r.feasibility, r.stationarity, r.complementarity, inertia.delta_w_last
                 );
             }
             let sc = res.1;
@@ -486,56 +305,12 @@ impl IpmSolver {
                 .collect();
             let jac_used = masked_jac(&jac, structure, &kind);
             // Inertia correction (Algorithm IC, Sec. 3.1).
-            // Where the last iteration needed a correction, start from a third of it rather
-            // than from zero (saves the factorisation that would be rejected).
-            let mut delta_w = if delta_w_last > 0.0 && last_needed { DELTA_W_MIN.max(KAPPA_W_MINUS * delta_w_last) } else { 0.0 };
-            // Once the Jacobian showed itself rank deficient, delta_c stays on (IPOPT's
-            // perturb_always_cd after a structural degeneracy).
-            let mut delta_c = if jac_degenerate { DELTA_C * mu.powf(0.25) } else { 0.0 };
-            let mut attempt = 0;
-            let ok = loop {
-                attempt += 1;
-                let dc: Vec<f64> = (0..m)
-                    .map(|i| match kind[i] {
-                        RowKind::Eq => delta_c,
-                        RowKind::Ineq => 1.0 / (sig_s[i] + delta_w).max(1e-300) + delta_c,
-                        RowKind::Free => 1.0,
-                    })
-                    .collect();
-                let dxd: Vec<f64> = sig_x.iter().map(|v| v + delta_w).collect();
-                kkt.fill(&blocks, &jac_used, &dxd, &dc);
-                stats.qp_iterations += 1;
-                match kkt.factor() {
-                    Some(inr) if inr.pos == nf && inr.neg == m && inr.zero == 0 => break true,
-                    other => {
-                        // Too few negative pivots (or a zero one): the constraint Jacobian is
-                        // rank deficient, which delta_c cures; too few positive ones: W is not
-                        // positive definite on the null space of J, which delta_w cures.
-                        let dual_deficient = other.map_or(true, |i| i.zero > 0 || i.neg < m);
-                        if dual_deficient && delta_c == 0.0 {
-                            delta_c = DELTA_C * mu.powf(0.25);
-                            jac_degenerate = true;
-                            continue;
-                        }
-                        if delta_w == 0.0 {
-                            delta_w = if delta_w_last == 0.0 { DELTA_W_INIT } else { DELTA_W_MIN.max(KAPPA_W_MINUS * delta_w_last) };
-                        } else {
-                            delta_w *= if delta_w_last == 0.0 { KAPPA_W_PLUS_FIRST } else { KAPPA_W_PLUS };
-                        }
-                        if delta_w > DELTA_W_MAX || attempt > 60 {
-                            break false;
-                        }
-                    }
-                }
-            };
-            if !ok {
+            let Some((delta_w, _delta_c, attempt)) = inertia.factor(&mut kkt, &blocks, &jac_used, &sig_x, &sig_s, &kind, mu) else {
+                stats.qp_iterations += inertia.last_attempts as u64;
                 stats.time_qp += tq.elapsed().as_secs_f64();
                 return finish(Status::NumericalFailure, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
-            }
-            last_needed = delta_w > 0.0;
-            if delta_w > 0.0 {
-                delta_w_last = delta_w;
-            }
+            };
+            stats.qp_iterations += attempt as u64;
             // Right-hand side.
             let mut rs = vec![0.0; m];
             for (k, &j) in free_vars.iter().enumerate() {
@@ -736,7 +511,7 @@ impl IpmSolver {
                 }
             }
             if st.verbose {
-                eprintln!("    step alpha={alpha:.3e} alpha_z={alpha_z:.3e} {} dw={delta_w:.1e} dc={delta_c:.1e} factorisations={attempt}", if f_type { "f" } else { "h" });
+                eprintln!("    step alpha={alpha:.3e} alpha_z={alpha_z:.3e} {} dw={delta_w:.1e} dc={_delta_c:.1e} factorisations={attempt}", if f_type { "f" } else { "h" });
             }
         }
         jt_lam.fill(0.0);
@@ -854,41 +629,6 @@ impl IpmSolver {
     }
 }
 
-/// The filter's verdict on a trial point: `Some(true)` for an f-type (Armijo) step,
-/// `Some(false)` for an h-type step (the filter is then augmented), `None` for a rejection.
-#[allow(clippy::too_many_arguments)]
-fn filter_verdict(
-    theta: f64,
-    phi: f64,
-    theta_t: f64,
-    phi_t: f64,
-    alpha: f64,
-    gphi_d: f64,
-    theta_min: f64,
-    theta_max: f64,
-    filter: &[(f64, f64)],
-) -> Option<bool> {
-    if !theta_t.is_finite() || !phi_t.is_finite() || theta_t > theta_max {
-        return None;
-    }
-    if filter.iter().any(|&(tf, pf)| theta_t >= tf && phi_t >= pf) {
-        return None;
-    }
-    // Switching condition (eq. 19) and Armijo (eq. 20).
-    let switching = gphi_d < 0.0 && alpha * (-gphi_d).powf(S_PHI) > DELTA_SWITCH * theta.powf(S_THETA);
-    if theta <= theta_min && switching {
-        return if phi_t <= phi + ETA_PHI * alpha * gphi_d { Some(true) } else { None };
-    }
-    if switching && phi_t <= phi + ETA_PHI * alpha * gphi_d {
-        return Some(true);
-    }
-    // Sufficient decrease with respect to the current point (eq. 18).
-    let tol = 10.0 * f64::EPSILON * phi.abs().max(1.0);
-    if theta_t <= (1.0 - GAMMA_THETA) * theta || phi_t <= phi - GAMMA_PHI * theta + tol {
-        return Some(false);
-    }
-    None
-}
 
 /// The Jacobian values with the rows of unbounded constraints zeroed.
 fn masked_jac(jac: &[f64], structure: &[(usize, usize)], kind: &[RowKind]) -> Vec<f64> {
@@ -1005,4 +745,147 @@ fn finish(
     let lambda: Vec<f64> = p.lam.iter().zip(kind).map(|(&l, k)| if *k == RowKind::Free { 0.0 } else { l }).collect();
     stats.solve_time = start.elapsed().as_secs_f64();
     SqpResult { status, x: p.x, objective: f, lambda, z_bounds: z, stats }
+}
+
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nlp::{HessBlock, NonFinite};
+
+    /// min a x0^2 + x0 x1 - x1   s.t. x0 + x1 = 1 (twice when `duplicate`), x0^2 + x1^2 <= 4,
+    /// -3 <= x <= 3: with a < 0 the objective is concave along the constraint, so the Newton
+    /// matrix needs the inertia correction; a duplicated row makes the Jacobian rank deficient.
+    struct Tiny {
+        a: f64,
+        duplicate: bool,
+        jac: Vec<(usize, usize)>,
+        blocks: Vec<HessBlock>,
+    }
+
+    impl Tiny {
+        fn new(a: f64, duplicate: bool) -> Self {
+            let m = if duplicate { 3 } else { 2 };
+            let jac = (0..m).flat_map(|i| [(i, 0), (i, 1)]).collect();
+            Self { a, duplicate, jac, blocks: vec![HessBlock { coords: vec![vec![0], vec![1]] }] }
+        }
+        fn rows(&self, x: &[f64], c: &mut [f64]) {
+            c[0] = x[0] + x[1];
+            c[1] = x[0] * x[0] + x[1] * x[1];
+            if self.duplicate {
+                c[2] = x[0] + x[1];
+            }
+        }
+    }
+
+    impl Nlp for Tiny {
+        fn n(&self) -> usize {
+            2
+        }
+        fn m(&self) -> usize {
+            if self.duplicate { 3 } else { 2 }
+        }
+        fn var_bounds(&self, lo: &mut [f64], hi: &mut [f64]) {
+            lo.fill(-3.0);
+            hi.fill(3.0);
+        }
+        fn con_bounds(&self, lo: &mut [f64], hi: &mut [f64]) {
+            lo[0] = 1.0;
+            hi[0] = 1.0;
+            lo[1] = f64::NEG_INFINITY;
+            hi[1] = 4.0;
+            if self.duplicate {
+                lo[2] = 1.0;
+                hi[2] = 1.0;
+            }
+        }
+        fn jac_structure(&self) -> &[(usize, usize)] {
+            &self.jac
+        }
+        fn hess_blocks(&self) -> &[HessBlock] {
+            &self.blocks
+        }
+        fn eval(&self, x: &[f64], c: &mut [f64]) -> Result<f64, NonFinite> {
+            self.rows(x, c);
+            Ok(self.a * x[0] * x[0] + x[0] * x[1] - x[1])
+        }
+        fn eval_derivs(&self, x: &[f64], g: &mut [f64], c: &mut [f64], j: &mut [f64]) -> Result<f64, NonFinite> {
+            g[0] = 2.0 * self.a * x[0] + x[1];
+            g[1] = x[0] - 1.0;
+            let v = [1.0, 1.0, 2.0 * x[0], 2.0 * x[1], 1.0, 1.0];
+            j.copy_from_slice(&v[..j.len()]);
+            self.eval(x, c)
+        }
+        fn eval_hess(&self, _x: &[f64], sigma: f64, l: &[f64], b: &mut [Vec<f64>]) -> Result<(), NonFinite> {
+            // d2/dx2 of sigma f + l1 (x0^2 + x1^2), column-major 2 x 2.
+            b[0].copy_from_slice(&[2.0 * self.a * sigma + 2.0 * l[1], sigma, sigma, 2.0 * l[1]]);
+            Ok(())
+        }
+    }
+
+    /// On x1 = 1 - x0 the objective is (a - 1) x0^2 + 2 x0 - 1 and the disc leaves
+    /// x0 in [(1 - sqrt 7)/2, (1 + sqrt 7)/2]: the minimum is at an end or the stationary point.
+    fn exact_minimum(a: f64) -> f64 {
+        let f = |x0: f64| (a - 1.0) * x0 * x0 + 2.0 * x0 - 1.0;
+        let (lo, hi) = ((1.0 - 7f64.sqrt()) / 2.0, (1.0 + 7f64.sqrt()) / 2.0);
+        let mut best = f(lo).min(f(hi));
+        if a > 1.0 {
+            let xs = -1.0 / (a - 1.0);
+            if (lo..=hi).contains(&xs) {
+                best = best.min(f(xs));
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn nonconvex_and_rank_deficient_problems_converge_to_the_minimum() {
+        for (a, duplicate) in [(2.0, false), (-1.0, false), (-1.0, true), (2.0, true)] {
+            let nlp = Tiny::new(a, duplicate);
+            let r = IpmSolver::new(IpmSettings::default()).solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
+            assert_eq!(r.status, Status::Converged, "a = {a}, duplicate = {duplicate}: {:?}", r.stats);
+            let best = exact_minimum(a);
+            assert!((r.objective - best).abs() < 1e-7 * best.abs().max(1.0), "a = {a}: J = {} against {best}", r.objective);
+            assert!((r.x[0] + r.x[1] - 1.0).abs() < 1e-8);
+            if a < 0.0 || duplicate {
+                // The corrections cost factorisations beyond one per iteration (plus the
+                // least-squares multipliers'): the inertia test did reject matrices.
+                assert!(r.stats.qp_iterations as usize > r.stats.iterations + 1, "{:?}", r.stats);
+            }
+        }
+    }
+
+    #[test]
+    fn a_warm_start_at_the_solution_returns_in_a_few_iterations() {
+        let nlp = Tiny::new(-1.0, false);
+        let s = IpmSolver::new(IpmSettings::default());
+        let r = s.solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
+        let r2 = s.solve(&nlp, &r.warm_start());
+        assert_eq!(r2.status, Status::Converged, "{:?}", r2.stats);
+        assert!(r2.stats.iterations <= 5, "{} iterations", r2.stats.iterations);
+        assert!((r2.objective - r.objective).abs() < 1e-7);
+    }
+
+    #[test]
+    fn filter_rejects_dominated_points_and_accepts_armijo_steps() {
+        let filter = [(1.0, 0.0)];
+        // Dominated by the entry: worse in both.
+        assert_eq!(filter::filter_verdict(2.0, 1.0, 1.5, 0.5, 1.0, -1.0, 1e-4, 1e4, &filter), None);
+        // Less violation than the current point: h-type acceptance.
+        assert_eq!(filter::filter_verdict(2.0, 1.0, 0.5, 1.2, 1.0, -1.0, 1e-4, 1e4, &[]), Some(false));
+        // Nearly feasible, descent direction, Armijo decrease: f-type.
+        assert_eq!(filter::filter_verdict(1e-8, 1.0, 1e-8, 0.5, 1.0, -1.0, 1e-4, 1e4, &[]), Some(true));
+        // Above theta_max: rejected.
+        assert_eq!(filter::filter_verdict(1.0, 1.0, 2e4, 0.0, 1.0, -1.0, 1e-4, 1e4, &[]), None);
+    }
+
+    #[test]
+    fn fraction_to_the_boundary_keeps_the_iterate_inside() {
+        let (lo, hi) = (vec![0.0, f64::NEG_INFINITY], vec![1.0, 2.0]);
+        let (has_lo, has_hi) = (vec![true, false], vec![true, true]);
+        // v0 = 0.5 moving down by 1: reaches 0 at 0.5; with tau = 0.99 the step is 0.495.
+        let a = fraction_to_boundary(0.99, &[0.5, 1.0], &[-1.0, 0.5], &lo, &hi, &has_lo, &has_hi);
+        assert!((a - 0.495).abs() < 1e-12, "{a}");
+        assert_eq!(mult_fraction(0.99, &[1.0], &[0.5], &[true]), 1.0);
+    }
 }

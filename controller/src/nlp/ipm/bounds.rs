@@ -1,0 +1,79 @@
+//! Rows, bounds and the fraction-to-the-boundary rule of the barrier problem.
+
+/// How a constraint row enters the barrier problem.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum RowKind {
+    /// c_i(x) = c_lo_i.
+    Eq,
+    /// c_i(x) - s_i = 0 with c_lo_i <= s_i <= c_hi_i (one bound may be infinite).
+    Ineq,
+    /// No finite bound: the row is ignored, its multiplier stays 0.
+    Free,
+}
+
+/// One side of a bounded quantity (a variable or a slack): value - bound >= 0 or
+/// bound - value >= 0, with its multiplier.
+pub(super) struct Side {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    pub has_lo: Vec<bool>,
+    pub has_hi: Vec<bool>,
+}
+
+impl Side {
+    pub fn new(lo: Vec<f64>, hi: Vec<f64>, active: &[bool]) -> Self {
+        let has_lo = lo.iter().zip(active).map(|(v, &a)| a && v.is_finite()).collect();
+        let has_hi = hi.iter().zip(active).map(|(v, &a)| a && v.is_finite()).collect();
+        Self { lo, hi, has_lo, has_hi }
+    }
+    /// Move v strictly inside its bounds (IPOPT's bound_push / bound_frac, Sec. 3.6).
+    pub fn push_inside(&self, j: usize, v: f64, push: f64) -> f64 {
+        let (l, h) = (self.lo[j], self.hi[j]);
+        let (hl, hh) = (self.has_lo[j], self.has_hi[j]);
+        let mut v = v;
+        if hl && hh {
+            let pl = (push * l.abs().max(1.0)).min(push * (h - l));
+            let ph = (push * h.abs().max(1.0)).min(push * (h - l));
+            v = v.clamp(l + pl, h - ph);
+        } else if hl {
+            v = v.max(l + push * l.abs().max(1.0));
+        } else if hh {
+            v = v.min(h - push * h.abs().max(1.0));
+        }
+        v
+    }
+    pub fn gap_lo(&self, j: usize, v: f64) -> f64 {
+        v - self.lo[j]
+    }
+    pub fn gap_hi(&self, j: usize, v: f64) -> f64 {
+        self.hi[j] - v
+    }
+}
+
+
+/// Largest step in (0, 1] that keeps every bounded v at least the fraction 1 - tau of its
+/// distance to the bound (eq. 15).
+pub(super) fn fraction_to_boundary(tau: f64, v: &[f64], dv: &[f64], lo: &[f64], hi: &[f64], has_lo: &[bool], has_hi: &[bool]) -> f64 {
+    let mut a = 1.0f64;
+    for j in 0..v.len() {
+        if has_lo[j] && dv[j] < 0.0 {
+            a = a.min(-tau * (v[j] - lo[j]) / dv[j]);
+        }
+        if has_hi[j] && dv[j] > 0.0 {
+            a = a.min(tau * (hi[j] - v[j]) / dv[j]);
+        }
+    }
+    a
+}
+
+/// The same for multipliers, which must stay positive (eq. 16).
+pub(super) fn mult_fraction(tau: f64, z: &[f64], dz: &[f64], has: &[bool]) -> f64 {
+    let mut a = 1.0f64;
+    for j in 0..z.len() {
+        if has[j] && dz[j] < 0.0 {
+            a = a.min(-tau * z[j] / dz[j]);
+        }
+    }
+    a
+}
+

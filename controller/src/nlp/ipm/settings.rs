@@ -1,0 +1,102 @@
+//! The interior-point solver's settings: one struct with documented defaults and a builder.
+
+use serde::{Deserialize, Serialize};
+
+/// Settings of [`super::IpmSolver`]. Build with [`IpmSettings::builder`] or take [`Default`];
+/// the defaults are IPOPT's where IPOPT has the option.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IpmSettings {
+    /// Maximum iterations (default 300).
+    pub max_iter: usize,
+    /// Wall-time limit [s] (default: none).
+    pub time_limit: f64,
+    /// Termination, as the SQP's: stationarity (scaled by s_d, default 1e-6), constraint
+    /// violation (absolute, default 1e-8) and complementarity (scaled, default 1e-6).
+    pub tol_stationarity: f64,
+    pub tol_feasibility: f64,
+    pub tol_complementarity: f64,
+    /// Acceptable level (defaults 1e-4, 1e-6, 1e-4) held for `acceptable_iter` iterations
+    /// (default 10).
+    pub acceptable_stationarity: f64,
+    pub acceptable_feasibility: f64,
+    pub acceptable_complementarity: f64,
+    pub acceptable_iter: usize,
+    /// Initial barrier parameter (default 0.1).
+    pub mu_init: f64,
+    /// Initial barrier parameter when the start has multipliers (default 1e-4).
+    pub mu_init_warm: f64,
+    /// Barrier decrease: mu <- max(mu_min, min(kappa_mu mu, mu^theta_mu)) (defaults 0.2, 1.5).
+    pub kappa_mu: f64,
+    pub theta_mu: f64,
+    /// Smallest fraction-to-the-boundary parameter tau (default 0.99).
+    pub tau_min: f64,
+    /// Push of the starting point into the bounds, absolute and relative to the bound range
+    /// (IPOPT's bound_push and bound_frac, default 1e-2 each; 1e-5 for a warm start).
+    pub bound_push: f64,
+    pub bound_push_warm: f64,
+    /// Largest least-squares multiplier estimate kept at a cold start (default 1e3).
+    pub constr_mult_init_max: f64,
+    /// Second-order corrections tried after a rejected full step (default 4).
+    pub max_soc: usize,
+    /// Steps that end as `Infeasible` after this many consecutive iterations in which the
+    /// line search needed the violation to decrease and it barely did (default 15).
+    pub infeasible_iter: usize,
+    /// Print one line per iteration to stderr (default false).
+    pub verbose: bool,
+}
+
+impl Default for IpmSettings {
+    fn default() -> Self {
+        Self {
+            max_iter: 300,
+            time_limit: f64::INFINITY,
+            tol_stationarity: 1e-6,
+            tol_feasibility: 1e-8,
+            tol_complementarity: 1e-6,
+            acceptable_stationarity: 1e-4,
+            acceptable_feasibility: 1e-6,
+            acceptable_complementarity: 1e-4,
+            acceptable_iter: 10,
+            mu_init: 0.1,
+            mu_init_warm: 1e-4,
+            kappa_mu: 0.2,
+            theta_mu: 1.5,
+            tau_min: 0.99,
+            bound_push: 1e-2,
+            bound_push_warm: 1e-5,
+            constr_mult_init_max: 1e3,
+            max_soc: 4,
+            infeasible_iter: 15,
+            verbose: false,
+        }
+    }
+}
+
+impl IpmSettings {
+    pub fn builder() -> IpmSettingsBuilder {
+        IpmSettingsBuilder(Self::default())
+    }
+
+    /// Preset for MPC re-solves, the tolerances of [`super::SqpSettings::mpc`].
+    pub fn mpc() -> Self {
+        Self { tol_stationarity: 1e-4, tol_feasibility: 1e-6, tol_complementarity: 1e-4, ..Self::default() }
+    }
+}
+
+/// Builder for [`IpmSettings`].
+#[derive(Clone, Debug)]
+pub struct IpmSettingsBuilder(IpmSettings);
+
+macro_rules! setters {
+    ($($name:ident : $t:ty),*) => {
+        impl IpmSettingsBuilder {
+            $(pub fn $name(mut self, v: $t) -> Self { self.0.$name = v; self })*
+            pub fn build(self) -> IpmSettings { self.0 }
+        }
+    };
+}
+setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
+    tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
+    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64,
+    kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
+    constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool);
