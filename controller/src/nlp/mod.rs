@@ -24,13 +24,12 @@ pub use sqp::{SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStats, Status, Warm
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum NlpSolverKind {
-    /// SQP with Clarabel QPs and per-block PSD clipping ([`SqpSolver`]).
+    /// SQP with Clarabel QPs and per-block PSD clipping (SqpSolver).
     #[default]
     Sqp,
-    /// Primal-dual interior point with the exact Hessian ([`IpmSolver`]).
+    /// Primal-dual interior point with the exact Hessian (IpmSolver).
     Ipm,
-    /// The interior-point method, and the SQP from the same start where it ends neither
-    /// converged nor acceptable.
+    /// The interior point, then the SQP from the same start where it fails.
     IpmSqp,
 }
 

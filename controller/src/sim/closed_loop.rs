@@ -102,6 +102,10 @@ pub struct Summary {
     pub prediction_horizon_max: f64,
     pub execution_horizon: f64,
     pub delta_max_deg: f64,
+    /// The NLP solver of the OCPs.
+    pub nlp_solver: crate::nlp::NlpSolverKind,
+    /// Cost weights (w_psi, w_cf, w_delta, w_dt) of (5.12)/(5.18).
+    pub weights: [f64; 4],
     /// T_total [s] (None if the target was not reached).
     pub time_to_target: Option<f64>,
     /// E_control = integral of |delta_f| dt [rad s] (eq. 3.1).
@@ -261,6 +265,8 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         prediction_horizon_max: cfg.mpc.horizon_max,
         execution_horizon: cfg.mpc.execution,
         delta_max_deg: cfg.mpc.delta_max.to_degrees(),
+        nlp_solver: cfg.mpc.nlp_solver,
+        weights: [cfg.mpc.w_psi, cfg.mpc.w_cf, cfg.mpc.w_delta, cfg.mpc.w_dt],
         time_to_target: reached,
         control_effort: samples.iter().map(|s| s.steering.abs() * dt).sum(),
         curvature_integral: samples.iter().map(|s| (s.out.yaw_rate / s.out.u.max(0.1)).abs() * dt).sum(),
