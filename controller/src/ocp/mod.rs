@@ -44,6 +44,10 @@ use serde::{Deserialize, Serialize};
 /// All functions are written once for any [`Scalar`], so the transcription gets exact first
 /// and second derivatives from dual numbers. `p` is the phase parameter vector of
 /// [`Phase::params`] (for the vehicle formulations: the region's half-plane rows).
+///
+/// Which variables a node's Hessian depends on is probed once per phase, at three
+/// pseudo-random points: a function may branch on values (`if`, `max`), but the set of
+/// variables that enter it nonlinearly must not depend on the branch taken.
 pub trait OcpModel {
     /// State dimension.
     fn nx(&self) -> usize;
