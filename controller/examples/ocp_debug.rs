@@ -1,7 +1,9 @@
 //! Developer aid: solve one catalog problem with per-iteration output.
 //!
 //! `ocp_debug ch5|ch6|bd3|warm INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
-//! (`QUIET=1` drops the per-iteration lines).
+//! (`QUIET=1` drops the per-iteration lines). `AGV_NLP=ipm` solves with the interior-point
+//! method instead of the SQP (`AGV_IPM_MU`, `AGV_IPM_KAPPA`, `AGV_IPM_PUSH` override its
+//! mu_init, kappa_mu and bound_push).
 use agv::nlp::{IpmSettings, IpmSolver, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
@@ -17,7 +19,16 @@ fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {
     }
     let warm = WarmStart { x: x0, ..Default::default() };
     let r = if std::env::var("AGV_NLP").as_deref() == Ok("ipm") {
-        let s = IpmSettings { verbose: settings.verbose, ..IpmSettings::default() };
+        // AGV_IPM_MU, AGV_IPM_KAPPA, AGV_IPM_PUSH override mu_init, kappa_mu, bound_push.
+        let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+        let d = IpmSettings::default();
+        let s = IpmSettings {
+            verbose: settings.verbose,
+            mu_init: env("AGV_IPM_MU", d.mu_init),
+            kappa_mu: env("AGV_IPM_KAPPA", d.kappa_mu),
+            bound_push: env("AGV_IPM_PUSH", d.bound_push),
+            ..d
+        };
         IpmSolver::new(s).solve(&tr, &warm)
     } else {
         SqpSolver::new(settings).solve(&tr, &warm)
