@@ -78,18 +78,8 @@ impl Kkt {
         let mut pos = coords.clone();
         pos.sort_unstable_by_key(|&(r, c)| (c, r));
         pos.dedup();
-        let mut colptr = vec![0usize; dim + 1];
-        for &(_, c) in &pos {
-            colptr[c + 1] += 1;
-        }
-        for j in 0..dim {
-            colptr[j + 1] += colptr[j];
-        }
-        let rowval: Vec<usize> = pos.iter().map(|p| p.0).collect();
-        let find = |r: usize, c: usize| -> usize {
-            let (lo, hi) = (colptr[c], colptr[c + 1]);
-            lo + rowval[lo..hi].binary_search(&r).unwrap_or(0)
-        };
+        let (colptr, rowval) = super::csc_pattern(&pos, dim);
+        let find = |r: usize, c: usize| super::csc_find(&colptr, &rowval, r, c);
         let diag = (0..dim).map(|j| find(j, j)).collect();
         let hess_scatter = hess_contrib.iter().map(|&(r, c, bi, li)| (bi, li, find(r, c))).collect();
         let jac_pos = jac

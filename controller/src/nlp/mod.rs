@@ -11,6 +11,16 @@
 //!
 //! Both return [`sqp::SqpResult`] with a [`Status`]; [`NlpSolverKind`] picks one.
 
+/// The builder of a settings struct: one setter per named field, then `build`.
+macro_rules! settings_builder {
+    ($builder:ident => $settings:ident { $($name:ident : $t:ty),* $(,)? }) => {
+        impl $builder {
+            $(pub fn $name(mut self, v: $t) -> Self { self.0.$name = v; self })*
+            pub fn build(self) -> $settings { self.0 }
+        }
+    };
+}
+
 pub mod ipm;
 mod kkt;
 pub mod psd;
@@ -90,6 +100,25 @@ pub trait Nlp {
         lambda: &[f64],
         blocks: &mut [Vec<f64>],
     ) -> Result<(), NonFinite>;
+}
+
+/// Column pointers and row indices of a CSC pattern from (row, column) pairs sorted by
+/// column, then row, without duplicates.
+pub(crate) fn csc_pattern(pos: &[(usize, usize)], ncols: usize) -> (Vec<usize>, Vec<usize>) {
+    let mut colptr = vec![0usize; ncols + 1];
+    for &(_, c) in pos {
+        colptr[c + 1] += 1;
+    }
+    for j in 0..ncols {
+        colptr[j + 1] += colptr[j];
+    }
+    (colptr, pos.iter().map(|p| p.0).collect())
+}
+
+/// Position of entry (r, c) in a CSC pattern (the entry must exist).
+pub(crate) fn csc_find(colptr: &[usize], rowval: &[usize], r: usize, c: usize) -> usize {
+    let (lo, hi) = (colptr[c], colptr[c + 1]);
+    lo + rowval[lo..hi].binary_search(&r).unwrap_or(0)
 }
 
 /// Every value finite?

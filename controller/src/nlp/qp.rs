@@ -330,26 +330,11 @@ fn p_structure(blocks: &[HessBlock], n: usize, nq: usize) -> (Vec<usize>, Vec<us
     pos.extend(uncovered.iter().map(|&j| (j, j)));
     pos.sort_by_key(|&(r, c)| (c, r));
     pos.dedup();
-    let mut colptr = vec![0usize; nq + 1];
-    for &(_, c) in &pos {
-        colptr[c + 1] += 1;
-    }
-    for j in 0..nq {
-        colptr[j + 1] += colptr[j];
-    }
-    let rowval: Vec<usize> = pos.iter().map(|p| p.0).collect();
+    let (colptr, rowval) = super::csc_pattern(&pos, nq);
     let scatter = contrib
         .iter()
-        .map(|&(r, c, bi, li)| {
-            let lo = colptr[c];
-            let hi = colptr[c + 1];
-            let off = rowval[lo..hi].binary_search(&r).unwrap_or(0);
-            (bi, li, lo + off)
-        })
+        .map(|&(r, c, bi, li)| (bi, li, super::csc_find(&colptr, &rowval, r, c)))
         .collect();
-    let diag = uncovered
-        .iter()
-        .map(|&j| colptr[j] + rowval[colptr[j]..colptr[j + 1]].binary_search(&j).unwrap_or(0))
-        .collect();
+    let diag = uncovered.iter().map(|&j| super::csc_find(&colptr, &rowval, j, j)).collect();
     (colptr, rowval, scatter, diag)
 }

@@ -132,19 +132,11 @@ impl SqpSettings {
 #[derive(Clone, Debug)]
 pub struct SqpSettingsBuilder(SqpSettings);
 
-macro_rules! setters {
-    ($($name:ident : $t:ty),*) => {
-        impl SqpSettingsBuilder {
-            $(pub fn $name(mut self, v: $t) -> Self { self.0.$name = v; self })*
-            pub fn build(self) -> SqpSettings { self.0 }
-        }
-    };
-}
-setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
+settings_builder!(SqpSettingsBuilder => SqpSettings { max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
     acceptable_complementarity: f64, acceptable_iter: usize, hess_min_eig: f64, armijo: f64,
     backtrack: f64, min_step: f64, merit_memory: usize, second_order_correction: bool, penalty_init: f64, elastic_weight: f64,
-    infeasible_iter: usize, max_elastic_iter: usize, qp_max_iter: u32, qp_linear_solver: String, qp_reuse: bool, qp_refine: bool, verbose: bool);
+    infeasible_iter: usize, max_elastic_iter: usize, qp_max_iter: u32, qp_linear_solver: String, qp_reuse: bool, qp_refine: bool, verbose: bool });
 
 /// Primal and dual starting point (e.g. the previous MPC solution).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

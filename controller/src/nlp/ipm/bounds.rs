@@ -48,6 +48,28 @@ impl Side {
     pub fn gap_hi(&self, j: usize, v: f64) -> f64 {
         self.hi[j] - v
     }
+    /// g plus the derivative of the barrier terms -mu ln(v - lo) - mu ln(hi - v) with
+    /// respect to v (added term by term, so the rounding is that of the inline sums).
+    pub fn add_barrier_grad(&self, j: usize, v: f64, mu: f64, mut g: f64) -> f64 {
+        if self.has_lo[j] {
+            g -= mu / self.gap_lo(j, v);
+        }
+        if self.has_hi[j] {
+            g += mu / self.gap_hi(j, v);
+        }
+        g
+    }
+    /// The primal-dual barrier Hessian z_lo / (v - lo) + z_hi / (hi - v).
+    pub fn sigma(&self, j: usize, v: f64, z_lo: f64, z_hi: f64) -> f64 {
+        let mut s = 0.0;
+        if self.has_lo[j] {
+            s += z_lo / self.gap_lo(j, v);
+        }
+        if self.has_hi[j] {
+            s += z_hi / self.gap_hi(j, v);
+        }
+        s
+    }
 }
 
 

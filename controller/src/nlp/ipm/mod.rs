@@ -227,12 +227,7 @@ impl IpmSolver {
         for iter in 0..=st.max_iter {
             stats.iterations = iter;
             // J^T lambda and the KKT error at mu = 0 and at mu.
-            jt_lam.fill(0.0);
-            for (k, &(i, j)) in structure.iter().enumerate() {
-                if kind[i] != RowKind::Free {
-                    jt_lam[j] += jac[k] * p.lam[i];
-                }
-            }
+            jt_lambda(structure, &jac, &kind, &p.lam, &mut jt_lam);
             let res = residuals(&p, &grad, &jt_lam, &c, &cl, &kind, &xb, &sb, &fixed, 0.0);
             stats.residuals = res.0;
             let r = res.0;
@@ -280,29 +275,8 @@ impl IpmSolver {
             }
             stats.time_hess += th.elapsed().as_secs_f64();
             let tq = Instant::now();
-            let mut sig_x = vec![0.0; nf];
-            for (k, &j) in free_vars.iter().enumerate() {
-                let mut sgm = 0.0;
-                if xb.has_lo[j] {
-                    sgm += p.zl[j] / xb.gap_lo(j, p.x[j]);
-                }
-                if xb.has_hi[j] {
-                    sgm += p.zu[j] / xb.gap_hi(j, p.x[j]);
-                }
-                sig_x[k] = sgm;
-            }
-            let sig_s: Vec<f64> = (0..m)
-                .map(|i| {
-                    let mut sgm = 0.0;
-                    if sb.has_lo[i] {
-                        sgm += p.vl[i] / sb.gap_lo(i, p.s[i]);
-                    }
-                    if sb.has_hi[i] {
-                        sgm += p.vu[i] / sb.gap_hi(i, p.s[i]);
-                    }
-                    sgm
-                })
-                .collect();
+            let sig_x: Vec<f64> = free_vars.iter().map(|&j| xb.sigma(j, p.x[j], p.zl[j], p.zu[j])).collect();
+            let sig_s: Vec<f64> = (0..m).map(|i| sb.sigma(i, p.s[i], p.vl[i], p.vu[i])).collect();
             let jac_used = masked_jac(&jac, structure, &kind);
             // Inertia correction (Algorithm IC, Sec. 3.1).
             let Some((delta_w, _delta_c, attempt)) = inertia.factor(&mut kkt, &blocks, &jac_used, &sig_x, &sig_s, &kind, mu) else {
@@ -314,26 +288,13 @@ impl IpmSolver {
             // Right-hand side.
             let mut rs = vec![0.0; m];
             for (k, &j) in free_vars.iter().enumerate() {
-                let mut g = grad[j] + jt_lam[j];
-                if xb.has_lo[j] {
-                    g -= mu / xb.gap_lo(j, p.x[j]);
-                }
-                if xb.has_hi[j] {
-                    g += mu / xb.gap_hi(j, p.x[j]);
-                }
-                rhs[k] = -g;
+                rhs[k] = -xb.add_barrier_grad(j, p.x[j], mu, grad[j] + jt_lam[j]);
             }
             for i in 0..m {
                 rhs[nf + i] = match kind[i] {
                     RowKind::Eq => -(c[i] - cl[i]),
                     RowKind::Ineq => {
-                        let mut r = -p.lam[i];
-                        if sb.has_lo[i] {
-                            r -= mu / sb.gap_lo(i, p.s[i]);
-                        }
-                        if sb.has_hi[i] {
-                            r += mu / sb.gap_hi(i, p.s[i]);
-                        }
+                        let r = sb.add_barrier_grad(i, p.s[i], mu, -p.lam[i]);
                         rs[i] = r;
                         -(c[i] - p.s[i]) - r / (sig_s[i] + delta_w)
                     }
@@ -377,24 +338,10 @@ impl IpmSolver {
             let phi = barrier(f, &p.x, &p.s, mu);
             let mut gphi_d = 0.0;
             for j in 0..n {
-                let mut g = grad[j];
-                if xb.has_lo[j] {
-                    g -= mu / xb.gap_lo(j, p.x[j]);
-                }
-                if xb.has_hi[j] {
-                    g += mu / xb.gap_hi(j, p.x[j]);
-                }
-                gphi_d += g * dxf[j];
+                gphi_d += xb.add_barrier_grad(j, p.x[j], mu, grad[j]) * dxf[j];
             }
             for i in 0..m {
-                let mut g = 0.0;
-                if sb.has_lo[i] {
-                    g -= mu / sb.gap_lo(i, p.s[i]);
-                }
-                if sb.has_hi[i] {
-                    g += mu / sb.gap_hi(i, p.s[i]);
-                }
-                gphi_d += g * ds[i];
+                gphi_d += sb.add_barrier_grad(i, p.s[i], mu, 0.0) * ds[i];
             }
             let alpha_min = {
                 let mut a = GAMMA_THETA;
@@ -514,12 +461,7 @@ impl IpmSolver {
                 eprintln!("    step alpha={alpha:.3e} alpha_z={alpha_z:.3e} {} dw={delta_w:.1e} dc={_delta_c:.1e} factorisations={attempt}", if f_type { "f" } else { "h" });
             }
         }
-        jt_lam.fill(0.0);
-        for (k, &(i, j)) in structure.iter().enumerate() {
-            if kind[i] != RowKind::Free {
-                jt_lam[j] += jac[k] * p.lam[i];
-            }
-        }
+        jt_lambda(structure, &jac, &kind, &p.lam, &mut jt_lam);
         stats.iterations = st.max_iter;
         finish(Status::IterationLimit, p, f, &jt_lam, &grad, &fixed, &kind, stats, start)
     }
@@ -586,13 +528,7 @@ impl IpmSolver {
                 match kind[i] {
                     RowKind::Eq => rhs[nf + i] = -csoc[i],
                     RowKind::Ineq => {
-                        let mut r = -p.lam[i];
-                        if sb.has_lo[i] {
-                            r -= mu / sb.gap_lo(i, p.s[i]);
-                        }
-                        if sb.has_hi[i] {
-                            r += mu / sb.gap_hi(i, p.s[i]);
-                        }
+                        let r = sb.add_barrier_grad(i, p.s[i], mu, -p.lam[i]);
                         rs[i] = r;
                         rhs[nf + i] = -csoc[i] - r / (sig_s[i] + delta_w);
                     }
@@ -629,6 +565,16 @@ impl IpmSolver {
     }
 }
 
+
+/// out = J^T lambda over the bounded rows.
+fn jt_lambda(structure: &[(usize, usize)], jac: &[f64], kind: &[RowKind], lam: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (k, &(i, j)) in structure.iter().enumerate() {
+        if kind[i] != RowKind::Free {
+            out[j] += jac[k] * lam[i];
+        }
+    }
+}
 
 /// The Jacobian values with the rows of unbounded constraints zeroed.
 fn masked_jac(jac: &[f64], structure: &[(usize, usize)], kind: &[RowKind]) -> Vec<f64> {

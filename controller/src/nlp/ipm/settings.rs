@@ -87,16 +87,8 @@ impl IpmSettings {
 #[derive(Clone, Debug)]
 pub struct IpmSettingsBuilder(IpmSettings);
 
-macro_rules! setters {
-    ($($name:ident : $t:ty),*) => {
-        impl IpmSettingsBuilder {
-            $(pub fn $name(mut self, v: $t) -> Self { self.0.$name = v; self })*
-            pub fn build(self) -> IpmSettings { self.0 }
-        }
-    };
-}
-setters!(max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
+settings_builder!(IpmSettingsBuilder => IpmSettings { max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
     acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64,
     kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
-    constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool);
+    constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool });
