@@ -13,7 +13,7 @@
 //! AMD ordering without pivoting; the signs of D give the inertia, which the solver needs to
 //! know the step is a descent direction (Wachter & Biegler 2006, Sec. 3.1).
 
-use super::{HessBlock, Nlp};
+use super::Nlp;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
 use faer::sparse::linalg::cholesky::{
@@ -66,7 +66,12 @@ impl Kkt {
         let mut coords: Vec<(usize, usize)> = (0..dim).map(|j| (j, j)).collect();
         let mut hess_contrib: Vec<(usize, usize, usize, usize)> = Vec::new();
         for (bi, blk) in nlp.hess_blocks().iter().enumerate() {
-            hess_block_coords(blk, bi, &col_of_var, &mut hess_contrib);
+            for (g, h, li) in blk.upper_entries() {
+                let (cg, ch) = (col_of_var[g], col_of_var[h]);
+                if cg != usize::MAX && ch != usize::MAX {
+                    hess_contrib.push((cg.min(ch), cg.max(ch), bi, li));
+                }
+            }
         }
         coords.extend(hess_contrib.iter().map(|c| (c.0, c.1)));
         let jac = nlp.jac_structure();
@@ -210,27 +215,6 @@ impl Kkt {
                 y[r] += v * x[c];
                 if r != c {
                     y[c] += v * x[r];
-                }
-            }
-        }
-    }
-}
-
-/// Upper-triangle KKT coordinates of one Hessian block's contributions (see [`HessBlock`]).
-fn hess_block_coords(blk: &HessBlock, bi: usize, col: &[usize], out: &mut Vec<(usize, usize, usize, usize)>) {
-    let k = blk.dim();
-    for j in 0..k {
-        for i in 0..=j {
-            for &g in &blk.coords[i] {
-                for &h in &blk.coords[j] {
-                    if i == j && g > h {
-                        continue;
-                    }
-                    let (cg, ch) = (col[g], col[h]);
-                    if cg == usize::MAX || ch == usize::MAX {
-                        continue;
-                    }
-                    out.push((cg.min(ch), cg.max(ch), bi, j * k + i));
                 }
             }
         }

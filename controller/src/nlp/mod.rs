@@ -63,6 +63,27 @@ impl HessBlock {
     pub fn dim(&self) -> usize {
         self.coords.len()
     }
+
+    /// Every contribution of the block to the global Hessian's upper triangle, once:
+    /// (global variable g, global variable h, column-major index of the block entry); the
+    /// caller orders (g, h) into its own triangle.
+    pub fn upper_entries(&self) -> Vec<(usize, usize, usize)> {
+        let k = self.dim();
+        let mut out = Vec::new();
+        for j in 0..k {
+            for i in 0..=j {
+                for &g in &self.coords[i] {
+                    for &h in &self.coords[j] {
+                        if i == j && g > h {
+                            continue;
+                        }
+                        out.push((g, h, j * k + i));
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// min f(x)  s.t.  c_lo <= c(x) <= c_hi,  x_lo <= x <= x_hi.

@@ -311,19 +311,8 @@ fn p_structure(blocks: &[HessBlock], n: usize, nq: usize) -> (Vec<usize>, Vec<us
     }
     let uncovered: Vec<usize> = (0..n).filter(|&j| !covered[j]).collect();
     for (bi, blk) in blocks.iter().enumerate() {
-        let k = blk.dim();
-        for j in 0..k {
-            for i in 0..=j {
-                for &g in &blk.coords[i] {
-                    for &h in &blk.coords[j] {
-                        if i == j && g > h {
-                            continue;
-                        }
-                        let (r, c) = (g.min(h), g.max(h));
-                        contrib.push((r, c, bi, j * k + i));
-                    }
-                }
-            }
+        for (g, h, li) in blk.upper_entries() {
+            contrib.push((g.min(h), g.max(h), bi, li));
         }
     }
     let mut pos: Vec<(usize, usize)> = contrib.iter().map(|c| (c.0, c.1)).collect();
