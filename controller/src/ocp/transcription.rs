@@ -7,6 +7,8 @@
 //! phase continuity rows (5.3)/(6.7), the horizon row (5.8)/(6.10) and the event rows (6.9).
 //! The Lagrangian Hessian is one dense block per collocation point over (x_k, u_k, T^i), one
 //! per constrained end point, and one over (x(0), x(T_p), T_p) for the Mayer and event terms.
+//! The node blocks keep only the node variables the phase's functions can depend on (probed
+//! once per phase, `derivs::node_support`).
 
 use super::derivs::{self, BoundaryFirst, NodeFirst, NodeSupport, MAX_BLOCK};
 use super::guess::Guess;
