@@ -1,5 +1,6 @@
 //! The constant-speed NLMPC in closed loop with the plant FMU (issue 6), the CI-sized
-//! subset of Chapter 5: test case 1 at 15 and 20 m/s, test case 2 and test case 3 (the full
+//! subset of Chapter 5: test case 1 at 15 and 20 m/s (at 20 m/s also with the interior-point
+//! solver), test case 2 and test case 3 (the full
 //! list with 10, 25 and 30 m/s and the Table 5.4 weight sets: scripts/ch5-cases.sh). The per-solve
 //! wall-time budget is lifted here so that the runs are deterministic on a loaded machine
 //! (the fail-safe on over-budget solves is exercised in the CLI runs).
@@ -94,6 +95,16 @@ fn test_case_3_double_lane_change_at_15_m_per_s_is_collision_free() {
     cfg.mpc.horizon_min = cfg.mpc.horizon_min.min(3.0);
     cfg.mpc.execution = 0.3;
     check_run(cfg, false);
+}
+
+/// The interior-point NLP solver behind the same MPC (`agv run --nlp-solver ipm`): test case 1
+/// at 20 m/s succeeds, deterministically, and the summary records the solver.
+#[test]
+fn test_case_1_at_20_m_per_s_succeeds_with_the_interior_point_solver() {
+    let mut cfg = config("ch5-tc1", 20.0, 100.0);
+    cfg.mpc.nlp_solver = agv::nlp::NlpSolverKind::Ipm;
+    let res = check_run(cfg, true);
+    assert_eq!(res.summary.nlp_solver, agv::nlp::NlpSolverKind::Ipm);
 }
 
 #[test]
