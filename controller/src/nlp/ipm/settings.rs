@@ -77,7 +77,7 @@ impl IpmSettings {
         IpmSettingsBuilder(Self::default())
     }
 
-    /// Preset for MPC re-solves, the tolerances of [`super::SqpSettings::mpc`].
+    /// Preset for MPC re-solves, the tolerances of [`crate::nlp::SqpSettings::mpc`].
     pub fn mpc() -> Self {
         Self { tol_stationarity: 1e-4, tol_feasibility: 1e-6, tol_complementarity: 1e-4, ..Self::default() }
     }
