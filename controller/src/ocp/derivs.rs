@@ -253,6 +253,11 @@ pub(crate) struct NodeSupport {
     pub second_path: Vec<usize>,
     /// The block's local coordinates: `second` united with `first`, sorted.
     pub cols: Vec<usize>,
+    /// Per state d: the z entries of row d of df/dz that can be nonzero, with d itself (the
+    /// collocation row's diagonal carries the differentiation matrix), sorted.
+    pub jf_cols: Vec<Vec<usize>>,
+    /// Per path constraint: the z entries of its gradient that can be nonzero.
+    pub jg_cols: Vec<Vec<usize>>,
 }
 
 pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], ng: usize) -> NodeSupport {
@@ -265,6 +270,11 @@ pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], 
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     let (mut second, mut first, mut second_path) = (vec![false; nz], vec![false; nz], vec![false; nz]);
+    let mut jf_mask = vec![false; nx * nz];
+    let mut jg_mask = vec![false; ng * nz];
+    for d in 0..nx {
+        jf_mask[d * nz + d] = true;
+    }
     let mut h = vec![0.0; nz * nz];
     for probe in 0..3 {
         // Points of moderate, positive and mixed-sign values (speeds, angles, positions).
@@ -278,6 +288,9 @@ pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], 
         mark(&h, nz, &mut second_path);
         let mut nf = NodeFirst { f: vec![0.0; nx], jf: vec![0.0; nx * nz], g: vec![0.0; ng], jg: vec![0.0; ng * nz], l: 0.0, gl: vec![0.0; nz] };
         node_first(m, &z[..nx], &z[nx..], p, &mut nf);
+        for (mask, v) in jf_mask.iter_mut().zip(&nf.jf).chain(jg_mask.iter_mut().zip(&nf.jg)) {
+            *mask |= *v != 0.0 || !v.is_finite();
+        }
         for j in 0..nz {
             let mut any = nf.gl[j] != 0.0 || !nf.gl[j].is_finite();
             for i in 0..nx {
@@ -289,7 +302,15 @@ pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], 
     }
     let idx = |v: &[bool]| (0..nz).filter(|&j| v[j]).collect::<Vec<_>>();
     let cols = (0..nz).filter(|&j| second[j] || first[j]).collect();
-    NodeSupport { second: idx(&second), first: idx(&first), second_path: idx(&second_path), cols }
+    let rows = |mask: &[bool], n: usize| (0..n).map(|r| idx(&mask[r * nz..(r + 1) * nz])).collect();
+    NodeSupport {
+        second: idx(&second),
+        first: idx(&first),
+        second_path: idx(&second_path),
+        cols,
+        jf_cols: rows(&jf_mask, nx),
+        jg_cols: rows(&jg_mask, ng),
+    }
 }
 
 fn mark(h: &[f64], k: usize, out: &mut [bool]) {

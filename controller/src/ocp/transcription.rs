@@ -279,7 +279,7 @@ impl<M: OcpModel> Transcription<M> {
     }
 
     fn build_structure(&mut self) {
-        let (nx, nu) = (self.nx, self.nu);
+        let nx = self.nx;
         let mut jac = Vec::new();
         let mut blocks = Vec::new();
         for ph in 0..self.phases.len() {
@@ -295,16 +295,15 @@ impl<M: OcpModel> Transcription<M> {
                                 jac.push((row + d, self.xi(ph, iv.first + s) + d));
                             }
                         }
-                        for e in 0..nx {
+                        // Only the entries of df_d/dz that can be nonzero (z = (x, u) is
+                        // contiguous from xi).
+                        for &e in &l.sup.jf_cols[d] {
                             jac.push((row + d, self.xi(ph, p) + e));
-                        }
-                        for e in 0..nu {
-                            jac.push((row + d, self.ui(ph, p) + e));
                         }
                         jac.push((row + d, ti));
                     }
                     for r in 0..l.ng {
-                        for e in 0..nx + nu {
+                        for &e in &l.sup.jg_cols[r] {
                             jac.push((row + nx + r, self.xi(ph, p) + e));
                         }
                     }
@@ -318,11 +317,8 @@ impl<M: OcpModel> Transcription<M> {
                 let xe = self.x_end(ph);
                 let ul = self.ui(ph, l.n_col - 1);
                 for r in 0..l.ng {
-                    for e in 0..nx {
-                        jac.push((row + r, xe + e));
-                    }
-                    for e in 0..nu {
-                        jac.push((row + r, ul + e));
+                    for &e in &l.sup.jg_cols[r] {
+                        jac.push((row + r, if e < nx { xe + e } else { ul + e - nx }));
                     }
                 }
                 let coords = l.end_sup.cols.iter().map(|&e| vec![if e < nx { xe + e } else { ul + e - nx }]).collect();
@@ -503,7 +499,7 @@ impl<M: OcpModel> Transcription<M> {
                                     jk += 1;
                                 }
                             }
-                            for e in 0..nz {
+                            for &e in &l.sup.jf_cols[d] {
                                 let mut v = -s * tph * sc.node.jf[d * nz + e];
                                 if e == d {
                                     v += lg.d(k, k);
@@ -514,8 +510,12 @@ impl<M: OcpModel> Transcription<M> {
                             j[jk] = -s * sc.node.f[d];
                             jk += 1;
                         }
-                        j[jk..jk + ng * nz].copy_from_slice(&sc.node.jg[..ng * nz]);
-                        jk += ng * nz;
+                        for r in 0..ng {
+                            for &e in &l.sup.jg_cols[r] {
+                                j[jk] = sc.node.jg[r * nz + e];
+                                jk += 1;
+                            }
+                        }
                     }
                 }
             }
@@ -528,8 +528,12 @@ impl<M: OcpModel> Transcription<M> {
                 if let Some(j) = jac.as_deref_mut() {
                     derivs::node_first(m, xs, us, par, &mut sc.node);
                     c[row..row + ng].copy_from_slice(&sc.node.g);
-                    j[jk..jk + ng * nz].copy_from_slice(&sc.node.jg[..ng * nz]);
-                    jk += ng * nz;
+                    for r in 0..ng {
+                        for &e in &l.sup.jg_cols[r] {
+                            j[jk] = sc.node.jg[r * nz + e];
+                            jk += 1;
+                        }
+                    }
                 } else {
                     m.path(xs, us, par, &mut sc.g);
                     c[row..row + ng].copy_from_slice(&sc.g);
