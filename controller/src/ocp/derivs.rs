@@ -5,6 +5,7 @@
 //! size at run time, so no heap work happens inside the dual arithmetic.
 
 use super::OcpModel;
+use crate::models::Scalar;
 use num_dual::{Dual2SVec64, DualSVec64};
 
 /// Values and Jacobians at one node, with respect to z = (x, u).
@@ -125,30 +126,13 @@ fn node_hess_n<M: OcpModel, const N: usize>(
         x.iter().enumerate().map(|(i, &v)| Dual2SVec64::from_re(v).derivative(i)).collect();
     let us: Vec<Dual2SVec64<N>> =
         u.iter().enumerate().map(|(i, &v)| Dual2SVec64::from_re(v).derivative(nx + i)).collect();
-    let zero = Dual2SVec64::<N>::from_re(0.0);
-    let mut f = vec![zero; nx];
-    m.dynamics(&xs, &us, p, &mut f);
-    let mut s = zero;
-    for (fi, &ai) in f.iter().zip(a) {
-        if ai != 0.0 {
-            s += *fi * ai;
-        }
-    }
-    if b != 0.0 {
-        s += m.lagrange(&xs, &us, p) * b;
-    }
+    let mut s = dynamics_lagrange(m, &xs, &us, p, a, b);
     if let Some(tv) = t {
         let ts = Dual2SVec64::<N>::from_re(tv).derivative(nx + nu);
         s *= ts;
     }
     if !mu.is_empty() && mu.iter().any(|&v| v != 0.0) {
-        let mut g = vec![zero; mu.len()];
-        m.path(&xs, &us, p, &mut g);
-        for (gi, &mi) in g.iter().zip(mu) {
-            if mi != 0.0 {
-                s += *gi * mi;
-            }
-        }
+        s = add_weighted_path(m, &xs, &us, p, mu, s);
     }
     copy_hess(&s, k, out);
 }
@@ -258,9 +242,27 @@ pub(crate) struct NodeSupport {
     pub jf_cols: Vec<Vec<usize>>,
     /// Per path constraint: the z entries of its gradient that can be nonzero.
     pub jg_cols: Vec<Vec<usize>>,
+    /// Positions of `second` and of `first` in `cols` (computed once, used every evaluation).
+    pub second_pos: Vec<usize>,
+    pub first_pos: Vec<usize>,
 }
 
-pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], ng: usize) -> NodeSupport {
+impl NodeSupport {
+    fn positions(mut self) -> Self {
+        let pos = |v: &[usize], cols: &[usize]| v.iter().map(|j| cols.binary_search(j).unwrap_or(0)).collect();
+        self.second_pos = pos(&self.second, &self.cols);
+        self.first_pos = pos(&self.first, &self.cols);
+        self
+    }
+
+    /// The support of an end-point block: the path constraints' Hessian alone, no duration.
+    pub fn path_only(&self) -> Self {
+        Self { second: self.second_path.clone(), cols: self.second_path.clone(), ..Self::default() }.positions()
+    }
+}
+
+/// `path_block`: also probe the path constraints' Hessian alone (for an end-point block).
+pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], ng: usize, path_block: bool) -> NodeSupport {
     let nz = nx + nu;
     let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
     let mut rnd = move || {
@@ -284,8 +286,10 @@ pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], 
         let mu: Vec<f64> = (0..ng).map(|_| 0.5 + rnd()).collect();
         node_hess(m, &z[..nx], &z[nx..], p, None, &a, 0.5 + rnd(), &mu, &mut h);
         mark(&h, nz, &mut second);
-        node_hess(m, &z[..nx], &z[nx..], p, None, &vec![0.0; nx], 0.0, &mu, &mut h);
-        mark(&h, nz, &mut second_path);
+        if path_block && ng > 0 {
+            node_hess(m, &z[..nx], &z[nx..], p, None, &vec![0.0; nx], 0.0, &mu, &mut h);
+            mark(&h, nz, &mut second_path);
+        }
         let mut nf = NodeFirst { f: vec![0.0; nx], jf: vec![0.0; nx * nz], g: vec![0.0; ng], jg: vec![0.0; ng * nz], l: 0.0, gl: vec![0.0; nz] };
         node_first(m, &z[..nx], &z[nx..], p, &mut nf);
         for (mask, v) in jf_mask.iter_mut().zip(&nf.jf).chain(jg_mask.iter_mut().zip(&nf.jg)) {
@@ -310,7 +314,9 @@ pub(crate) fn node_support<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], 
         cols,
         jf_cols: rows(&jf_mask, nx),
         jg_cols: rows(&jg_mask, ng),
+        ..NodeSupport::default()
     }
+    .positions()
 }
 
 fn mark(h: &[f64], k: usize, out: &mut [bool]) {
@@ -326,9 +332,9 @@ fn mark(h: &[f64], k: usize, out: &mut [bool]) {
 }
 
 /// The node Hessian of [`node_hess`] on a reduced block: local coordinates `sup.cols` (then
-/// the duration T last, if given), second derivatives only over `second` (`sup.second`, or
-/// `sup.second_path` for an end-point block), the T row from first derivatives over
-/// `sup.first`: d2/dT dz (T phi) = dphi/dz and d2/dT2 = 0, phi = a^T f + b L.
+/// the duration T last, if given), second derivatives only over `sup.second` (for an end-point
+/// block: [`NodeSupport::path_only`]), the T row from first derivatives over `sup.first`:
+/// d2/dT dz (T phi) = dphi/dz and d2/dT2 = 0, phi = a^T f + b L.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn node_hess_reduced<M: OcpModel>(
     m: &M,
@@ -340,22 +346,45 @@ pub(crate) fn node_hess_reduced<M: OcpModel>(
     b: f64,
     mu: &[f64],
     sup: &NodeSupport,
-    second: &[usize],
     out: &mut [f64],
 ) {
     let kc = sup.cols.len();
     let k = kc + usize::from(t.is_some());
     out[..k * k].fill(0.0);
-    let pos: Vec<usize> = second.iter().map(|j| sup.cols.binary_search(j).unwrap_or(0)).collect();
-    if !second.is_empty() {
-        dispatch!(second.len(), node_hess_sub::<M>(m, x, u, p, t, a, b, mu, second, &pos, k, out));
+    if !sup.second.is_empty() {
+        dispatch!(sup.second.len(), node_hess_sub::<M>(m, x, u, p, t, a, b, mu, &sup.second, &sup.second_pos, k, out));
     }
-    if t.is_some() {
-        if !sup.first.is_empty() {
-            let fpos: Vec<usize> = sup.first.iter().map(|j| sup.cols.binary_search(j).unwrap_or(0)).collect();
-            dispatch!(sup.first.len(), node_grad_sub::<M>(m, x, u, p, a, b, &sup.first, &fpos, k, out));
+    if t.is_some() && !sup.first.is_empty() {
+        dispatch!(sup.first.len(), node_grad_sub::<M>(m, x, u, p, a, b, &sup.first, &sup.first_pos, k, out));
+    }
+}
+
+/// phi = a^T f(z) + b L(z) at z = (x, u), in any scalar type (entries of a that are 0 skipped).
+fn dynamics_lagrange<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], a: &[f64], b: f64) -> S {
+    let mut f = vec![S::from(0.0); x.len()];
+    m.dynamics(x, u, p, &mut f);
+    let mut s = S::from(0.0);
+    for (fi, &ai) in f.iter().zip(a) {
+        if ai != 0.0 {
+            s += *fi * ai;
         }
     }
+    if b != 0.0 {
+        s += m.lagrange(x, u, p) * b;
+    }
+    s
+}
+
+/// s + mu^T g(z), the path constraints weighted (zero weights skipped), added term by term.
+fn add_weighted_path<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], mu: &[f64], mut s: S) -> S {
+    let mut g = vec![S::from(0.0); mu.len()];
+    m.path(x, u, p, &mut g);
+    for (gi, &mi) in g.iter().zip(mu) {
+        if mi != 0.0 {
+            s += *gi * mi;
+        }
+    }
+    s
 }
 
 /// Seed dual numbers for the local variables in `vars` only; the rest are constants.
@@ -385,31 +414,15 @@ fn node_hess_sub<M: OcpModel, const N: usize>(
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
     let zs = seeded(&z, vars, |v, i| Dual2SVec64::<N>::from_re(v).derivative(i), Dual2SVec64::<N>::from_re);
-    let zero = Dual2SVec64::<N>::from_re(0.0);
-    let mut s = zero;
+    let mut s = Dual2SVec64::<N>::from_re(0.0);
     if a.iter().any(|&v| v != 0.0) || b != 0.0 {
-        let mut f = vec![zero; nx];
-        m.dynamics(&zs[..nx], &zs[nx..], p, &mut f);
-        for (fi, &ai) in f.iter().zip(a) {
-            if ai != 0.0 {
-                s += *fi * ai;
-            }
-        }
-        if b != 0.0 {
-            s += m.lagrange(&zs[..nx], &zs[nx..], p) * b;
-        }
+        s = dynamics_lagrange(m, &zs[..nx], &zs[nx..], p, a, b);
         if let Some(tv) = t {
             s *= tv;
         }
     }
     if mu.iter().any(|&v| v != 0.0) {
-        let mut g = vec![zero; mu.len()];
-        m.path(&zs[..nx], &zs[nx..], p, &mut g);
-        for (gi, &mi) in g.iter().zip(mu) {
-            if mi != 0.0 {
-                s += *gi * mi;
-            }
-        }
+        s = add_weighted_path(m, &zs[..nx], &zs[nx..], p, mu, s);
     }
     if let Some(h) = &s.v2.0 {
         for (jj, &pj) in pos.iter().enumerate() {
@@ -436,18 +449,7 @@ fn node_grad_sub<M: OcpModel, const N: usize>(
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
     let zs = seeded(&z, vars, |v, i| DualSVec64::<N>::from_re(v).derivative(i), DualSVec64::<N>::from_re);
-    let zero = DualSVec64::<N>::from_re(0.0);
-    let mut f = vec![zero; nx];
-    m.dynamics(&zs[..nx], &zs[nx..], p, &mut f);
-    let mut s = zero;
-    for (fi, &ai) in f.iter().zip(a) {
-        if ai != 0.0 {
-            s += *fi * ai;
-        }
-    }
-    if b != 0.0 {
-        s += m.lagrange(&zs[..nx], &zs[nx..], p) * b;
-    }
+    let s = dynamics_lagrange(m, &zs[..nx], &zs[nx..], p, a, b);
     if let Some(g) = &s.eps.0 {
         let t = k - 1;
         for (ii, &pi) in pos.iter().enumerate() {
@@ -464,7 +466,7 @@ mod tests {
 
     /// The reduced node Hessian, scattered back, equals the full one at points off the probes.
     fn check<M: OcpModel>(m: &M, nx: usize, nu: usize, p: &[f64], ng: usize, z: &[f64]) {
-        let sup = node_support(m, nx, nu, p, ng);
+        let sup = node_support(m, nx, nu, p, ng, true);
         let nz = nx + nu;
         let a: Vec<f64> = (0..nx).map(|i| 0.3 + 0.1 * i as f64).collect();
         let mu: Vec<f64> = (0..ng).map(|i| 0.7 - 0.05 * i as f64).collect();
@@ -473,7 +475,7 @@ mod tests {
         node_hess(m, &z[..nx], &z[nx..], p, Some(t), &a, b, &mu, &mut full);
         let k = sup.cols.len() + 1;
         let mut red = vec![0.0; k * k];
-        node_hess_reduced(m, &z[..nx], &z[nx..], p, Some(t), &a, b, &mu, &sup, &sup.second, &mut red);
+        node_hess_reduced(m, &z[..nx], &z[nx..], p, Some(t), &a, b, &mu, &sup, &mut red);
         let mut idx: Vec<usize> = sup.cols.clone();
         idx.push(nz);
         let mut back = vec![0.0; (nz + 1) * (nz + 1)];
@@ -488,10 +490,10 @@ mod tests {
         // End-point block: the path part alone.
         let mut fullp = vec![0.0; nz * nz];
         node_hess(m, &z[..nx], &z[nx..], p, None, &[], 0.0, &mu, &mut fullp);
-        let es = NodeSupport { second: sup.second_path.clone(), cols: sup.second_path.clone(), ..NodeSupport::default() };
+        let es = sup.path_only();
         let ke = es.cols.len();
         let mut rp = vec![0.0; ke * ke];
-        node_hess_reduced(m, &z[..nx], &z[nx..], p, None, &[], 0.0, &mu, &es, &es.second, &mut rp);
+        node_hess_reduced(m, &z[..nx], &z[nx..], p, None, &[], 0.0, &mu, &es, &mut rp);
         for j in 0..nz {
             for i in 0..nz {
                 let r = match (es.cols.binary_search(&i), es.cols.binary_search(&j)) {

@@ -215,8 +215,8 @@ impl<M: OcpModel> Transcription<M> {
             }
             let n_col = first;
             let ng = ocp.model.n_path(&ph.params);
-            let sup = derivs::node_support(&ocp.model, nx, nu, &ph.params, ng);
-            let end_sup = NodeSupport { second: sup.second_path.clone(), cols: sup.second_path.clone(), ..NodeSupport::default() };
+            let sup = derivs::node_support(&ocp.model, nx, nu, &ph.params, ng, ph.constrain_end);
+            let end_sup = sup.path_only();
             phases.push(PhaseLayout { var0: var, n_col, intervals, ng, row0: row, sup, end_sup });
             var += n_col * (nx + nu) + nx + 1;
             row += n_col * (nx + ng) + if ph.constrain_end { ng } else { 0 };
@@ -711,7 +711,7 @@ impl<M: OcpModel> Nlp for Transcription<M> {
                     let out = &mut blocks[b];
                     let kb = l.sup.cols.len() + 1;
                     out.resize(kb * kb, 0.0);
-                    derivs::node_hess_reduced(m, &x[xa..xa + nx], &x[xa + nx..xa + nz], par, Some(tph), &a, sigma * s * lg.weights[k], mu, &l.sup, &l.sup.second, out);
+                    derivs::node_hess_reduced(m, &x[xa..xa + nx], &x[xa + nx..xa + nz], par, Some(tph), &a, sigma * s * lg.weights[k], mu, &l.sup, out);
                     b += 1;
                 }
             }
@@ -722,7 +722,7 @@ impl<M: OcpModel> Nlp for Transcription<M> {
                 let out = &mut blocks[b];
                 let kb = l.end_sup.cols.len();
                 out.resize(kb * kb, 0.0);
-                derivs::node_hess_reduced(m, &x[xe..xe + nx], &x[ul..ul + nu], par, None, &[], 0.0, &lambda[row..row + ng], &l.end_sup, &l.end_sup.second, out);
+                derivs::node_hess_reduced(m, &x[xe..xe + nx], &x[ul..ul + nu], par, None, &[], 0.0, &lambda[row..row + ng], &l.end_sup, out);
                 b += 1;
             }
         }

@@ -79,7 +79,8 @@ impl IpmSettings {
 
     /// Preset for MPC re-solves, the tolerances of [`crate::nlp::SqpSettings::mpc`].
     pub fn mpc() -> Self {
-        Self { tol_stationarity: 1e-4, tol_feasibility: 1e-6, tol_complementarity: 1e-4, ..Self::default() }
+        let t = crate::nlp::SqpSettings::mpc();
+        Self { tol_stationarity: t.tol_stationarity, tol_feasibility: t.tol_feasibility, tol_complementarity: t.tol_complementarity, ..Self::default() }
     }
 }
 
