@@ -7,6 +7,7 @@
 //! [`characterize`] derives the vehicle limits offline; [`control`] holds the low-level
 //! controllers; [`report`] draws the figures; [`cli`] is the `agv` command line.
 
+pub mod ad;
 pub mod characterize;
 pub mod cli;
 pub mod control;

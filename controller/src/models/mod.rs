@@ -1,7 +1,7 @@
 //! Vehicle models for the optimal-control problems, written once and generic over the scalar type.
 //!
-//! Every function takes a [`Scalar`]: `f64` for plain evaluation, or a num-dual number
-//! (first- or second-order, vector-valued) for exact Jacobians and Hessians.
+//! Every function takes a [`Scalar`]: `f64` for plain evaluation, or a dual number of
+//! [`crate::ad`] (first- or second-order, vector-valued) for exact Jacobians and Hessians.
 
 pub mod bicycle;
 pub mod params;
@@ -11,11 +11,7 @@ pub use bicycle::{ConstantSpeed2Dof, VariableSpeed3Dof};
 pub use params::VehicleParams;
 pub use tire::{LateralTire, PacejkaLateral};
 
-use num_dual::DualNum;
-
-/// The scalar every model function is written for: `f64` or a num-dual number over `f64`.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+pub use crate::ad::Scalar;
 
 /// Constant lift: `c::<S>(2.0)`.
 #[inline(always)]

@@ -1,12 +1,14 @@
-//! Exact first and second derivatives of the per-node OCP functions with num-dual numbers.
+//! Exact first and second derivatives of the per-node OCP functions with the dual numbers of
+//! [`crate::ad`].
 //!
 //! Each evaluation seeds one vector dual number per local variable (state, control, and the
 //! phase duration where it enters), sized by a compile-time bound `N` chosen from the block
-//! size at run time, so no heap work happens inside the dual arithmetic.
+//! size at run time (H = N (N + 1) / 2 the packed Hessian), so no heap work happens inside the
+//! dual arithmetic.
 
 use super::OcpModel;
 use crate::models::Scalar;
-use num_dual::{Dual2SVec64, DualSVec64};
+use crate::ad::{Dual, Dual2};
 
 /// Values and Jacobians at one node, with respect to z = (x, u).
 #[derive(Clone, Debug, Default)]
@@ -37,24 +39,27 @@ pub(crate) const MAX_BLOCK: usize = 32;
 macro_rules! dispatch {
     ($k:expr, $f:ident :: <$m:ty> ( $($a:expr),* )) => {
         match $k {
-            0..=2 => $f::<$m, 2>($($a),*),
-            3..=4 => $f::<$m, 4>($($a),*),
-            5..=6 => $f::<$m, 6>($($a),*),
-            7..=8 => $f::<$m, 8>($($a),*),
-            9..=10 => $f::<$m, 10>($($a),*),
-            11..=12 => $f::<$m, 12>($($a),*),
-            13..=16 => $f::<$m, 16>($($a),*),
-            17..=24 => $f::<$m, 24>($($a),*),
-            _ => $f::<$m, 32>($($a),*),
+            0..=1 => $f::<$m, 1, 1>($($a),*),
+            2 => $f::<$m, 2, 3>($($a),*),
+            3 => $f::<$m, 3, 6>($($a),*),
+            4 => $f::<$m, 4, 10>($($a),*),
+            5 => $f::<$m, 5, 15>($($a),*),
+            6 => $f::<$m, 6, 21>($($a),*),
+            7 => $f::<$m, 7, 28>($($a),*),
+            8 => $f::<$m, 8, 36>($($a),*),
+            9 => $f::<$m, 9, 45>($($a),*),
+            10 => $f::<$m, 10, 55>($($a),*),
+            11..=12 => $f::<$m, 12, 78>($($a),*),
+            13..=16 => $f::<$m, 16, 136>($($a),*),
+            17..=24 => $f::<$m, 24, 300>($($a),*),
+            _ => $f::<$m, 32, 528>($($a),*),
         }
     };
 }
 
-fn d1<const N: usize>(v: &DualSVec64<N>, out: &mut [f64]) {
-    match &v.eps.0 {
-        Some(m) => out.copy_from_slice(&m.as_slice()[..out.len()]),
-        None => out.fill(0.0),
-    }
+fn d1<const N: usize>(v: &Dual<N>, out: &mut [f64]) {
+    let k = out.len();
+    out.copy_from_slice(&v.g[..k]);
 }
 
 pub(crate) fn node_first<M: OcpModel>(m: &M, x: &[f64], u: &[f64], p: &[f64], out: &mut NodeFirst) {
@@ -62,15 +67,15 @@ pub(crate) fn node_first<M: OcpModel>(m: &M, x: &[f64], u: &[f64], p: &[f64], ou
     dispatch!(nz, node_first_n::<M>(m, x, u, p, out))
 }
 
-fn node_first_n<M: OcpModel, const N: usize>(m: &M, x: &[f64], u: &[f64], p: &[f64], out: &mut NodeFirst) {
+fn node_first_n<M: OcpModel, const N: usize, const H: usize>(m: &M, x: &[f64], u: &[f64], p: &[f64], out: &mut NodeFirst) {
     let (nx, nu) = (x.len(), u.len());
     let nz = nx + nu;
     let ng = out.g.len();
-    let xs: Vec<DualSVec64<N>> =
-        x.iter().enumerate().map(|(i, &v)| DualSVec64::from_re(v).derivative(i)).collect();
-    let us: Vec<DualSVec64<N>> =
-        u.iter().enumerate().map(|(i, &v)| DualSVec64::from_re(v).derivative(nx + i)).collect();
-    let zero = DualSVec64::<N>::from_re(0.0);
+    let xs: Vec<Dual<N>> =
+        x.iter().enumerate().map(|(i, &v)| Dual::<N>::variable(v, i)).collect();
+    let us: Vec<Dual<N>> =
+        u.iter().enumerate().map(|(i, &v)| Dual::<N>::variable(v, nx + i)).collect();
+    let zero = Dual::<N>::constant(0.0);
     let mut f = vec![zero; nx];
     m.dynamics(&xs, &us, p, &mut f);
     for (i, fi) in f.iter().enumerate() {
@@ -109,7 +114,7 @@ pub(crate) fn node_hess<M: OcpModel>(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn node_hess_n<M: OcpModel, const N: usize>(
+fn node_hess_n<M: OcpModel, const N: usize, const H: usize>(
     m: &M,
     x: &[f64],
     u: &[f64],
@@ -122,13 +127,13 @@ fn node_hess_n<M: OcpModel, const N: usize>(
 ) {
     let (nx, nu) = (x.len(), u.len());
     let k = nx + nu + usize::from(t.is_some());
-    let xs: Vec<Dual2SVec64<N>> =
-        x.iter().enumerate().map(|(i, &v)| Dual2SVec64::from_re(v).derivative(i)).collect();
-    let us: Vec<Dual2SVec64<N>> =
-        u.iter().enumerate().map(|(i, &v)| Dual2SVec64::from_re(v).derivative(nx + i)).collect();
+    let xs: Vec<Dual2<N, H>> =
+        x.iter().enumerate().map(|(i, &v)| Dual2::<N, H>::variable(v, i)).collect();
+    let us: Vec<Dual2<N, H>> =
+        u.iter().enumerate().map(|(i, &v)| Dual2::<N, H>::variable(v, nx + i)).collect();
     let mut s = dynamics_lagrange(m, &xs, &us, p, a, b);
     if let Some(tv) = t {
-        let ts = Dual2SVec64::<N>::from_re(tv).derivative(nx + nu);
+        let ts = Dual2::<N, H>::variable(tv, nx + nu);
         s *= ts;
     }
     if !mu.is_empty() && mu.iter().any(|&v| v != 0.0) {
@@ -137,16 +142,11 @@ fn node_hess_n<M: OcpModel, const N: usize>(
     copy_hess(&s, k, out);
 }
 
-fn copy_hess<const N: usize>(s: &Dual2SVec64<N>, k: usize, out: &mut [f64]) {
-    match &s.v2.0 {
-        Some(h) => {
-            for j in 0..k {
-                for i in 0..k {
-                    out[j * k + i] = h[(i, j)];
-                }
-            }
+fn copy_hess<const N: usize, const H: usize>(s: &Dual2<N, H>, k: usize, out: &mut [f64]) {
+    for j in 0..k {
+        for i in 0..k {
+            out[j * k + i] = s.hess(i, j);
         }
-        None => out[..k * k].fill(0.0),
     }
 }
 
@@ -155,7 +155,7 @@ pub(crate) fn boundary_first<M: OcpModel>(m: &M, x0: &[f64], xf: &[f64], tp: f64
     dispatch!(nw, boundary_first_n::<M>(m, x0, xf, tp, out))
 }
 
-fn boundary_first_n<M: OcpModel, const N: usize>(
+fn boundary_first_n<M: OcpModel, const N: usize, const H: usize>(
     m: &M,
     x0: &[f64],
     xf: &[f64],
@@ -164,17 +164,17 @@ fn boundary_first_n<M: OcpModel, const N: usize>(
 ) {
     let nx = x0.len();
     let nw = 2 * nx + 1;
-    let a: Vec<DualSVec64<N>> =
-        x0.iter().enumerate().map(|(i, &v)| DualSVec64::from_re(v).derivative(i)).collect();
-    let b: Vec<DualSVec64<N>> =
-        xf.iter().enumerate().map(|(i, &v)| DualSVec64::from_re(v).derivative(nx + i)).collect();
-    let t = DualSVec64::<N>::from_re(tp).derivative(2 * nx);
+    let a: Vec<Dual<N>> =
+        x0.iter().enumerate().map(|(i, &v)| Dual::<N>::variable(v, i)).collect();
+    let b: Vec<Dual<N>> =
+        xf.iter().enumerate().map(|(i, &v)| Dual::<N>::variable(v, nx + i)).collect();
+    let t = Dual::<N>::variable(tp, 2 * nx);
     let phi = m.mayer(&a, &b, t);
     out.phi = phi.re;
     d1(&phi, &mut out.gphi[..nw]);
     let ne = out.e.len();
     if ne > 0 {
-        let mut e = vec![DualSVec64::<N>::from_re(0.0); ne];
+        let mut e = vec![Dual::<N>::constant(0.0); ne];
         m.events(&a, &b, t, &mut e);
         for (i, ei) in e.iter().enumerate() {
             out.e[i] = ei.re;
@@ -198,7 +198,7 @@ pub(crate) fn boundary_hess<M: OcpModel>(
     dispatch!(nw, boundary_hess_n::<M>(m, x0, xf, tp, sigma, nu, out))
 }
 
-fn boundary_hess_n<M: OcpModel, const N: usize>(
+fn boundary_hess_n<M: OcpModel, const N: usize, const H: usize>(
     m: &M,
     x0: &[f64],
     xf: &[f64],
@@ -208,14 +208,14 @@ fn boundary_hess_n<M: OcpModel, const N: usize>(
     out: &mut [f64],
 ) {
     let nx = x0.len();
-    let a: Vec<Dual2SVec64<N>> =
-        x0.iter().enumerate().map(|(i, &v)| Dual2SVec64::from_re(v).derivative(i)).collect();
-    let b: Vec<Dual2SVec64<N>> =
-        xf.iter().enumerate().map(|(i, &v)| Dual2SVec64::from_re(v).derivative(nx + i)).collect();
-    let t = Dual2SVec64::<N>::from_re(tp).derivative(2 * nx);
+    let a: Vec<Dual2<N, H>> =
+        x0.iter().enumerate().map(|(i, &v)| Dual2::<N, H>::variable(v, i)).collect();
+    let b: Vec<Dual2<N, H>> =
+        xf.iter().enumerate().map(|(i, &v)| Dual2::<N, H>::variable(v, nx + i)).collect();
+    let t = Dual2::<N, H>::variable(tp, 2 * nx);
     let mut s = m.mayer(&a, &b, t) * sigma;
     if !nu.is_empty() {
-        let mut e = vec![Dual2SVec64::<N>::from_re(0.0); nu.len()];
+        let mut e = vec![Dual2::<N, H>::constant(0.0); nu.len()];
         m.events(&a, &b, t, &mut e);
         for (ei, &v) in e.iter().zip(nu) {
             s += *ei * v;
@@ -397,7 +397,7 @@ fn seeded<S: Copy, F: Fn(f64, usize) -> S, C: Fn(f64) -> S>(z: &[f64], vars: &[u
 }
 
 #[allow(clippy::too_many_arguments)]
-fn node_hess_sub<M: OcpModel, const N: usize>(
+fn node_hess_sub<M: OcpModel, const N: usize, const H: usize>(
     m: &M,
     x: &[f64],
     u: &[f64],
@@ -413,8 +413,8 @@ fn node_hess_sub<M: OcpModel, const N: usize>(
 ) {
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
-    let zs = seeded(&z, vars, |v, i| Dual2SVec64::<N>::from_re(v).derivative(i), Dual2SVec64::<N>::from_re);
-    let mut s = Dual2SVec64::<N>::from_re(0.0);
+    let zs = seeded(&z, vars, |v, i| Dual2::<N, H>::variable(v, i), Dual2::<N, H>::constant);
+    let mut s = Dual2::<N, H>::constant(0.0);
     if a.iter().any(|&v| v != 0.0) || b != 0.0 {
         s = dynamics_lagrange(m, &zs[..nx], &zs[nx..], p, a, b);
         if let Some(tv) = t {
@@ -424,17 +424,15 @@ fn node_hess_sub<M: OcpModel, const N: usize>(
     if mu.iter().any(|&v| v != 0.0) {
         s = add_weighted_path(m, &zs[..nx], &zs[nx..], p, mu, s);
     }
-    if let Some(h) = &s.v2.0 {
-        for (jj, &pj) in pos.iter().enumerate() {
-            for (ii, &pi) in pos.iter().enumerate() {
-                out[pj * k + pi] = h[(ii, jj)];
-            }
+    for (jj, &pj) in pos.iter().enumerate() {
+        for (ii, &pi) in pos.iter().enumerate() {
+            out[pj * k + pi] = s.hess(ii, jj);
         }
     }
 }
 
 #[allow(clippy::too_many_arguments)]
-fn node_grad_sub<M: OcpModel, const N: usize>(
+fn node_grad_sub<M: OcpModel, const N: usize, const H: usize>(
     m: &M,
     x: &[f64],
     u: &[f64],
@@ -448,14 +446,12 @@ fn node_grad_sub<M: OcpModel, const N: usize>(
 ) {
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
-    let zs = seeded(&z, vars, |v, i| DualSVec64::<N>::from_re(v).derivative(i), DualSVec64::<N>::from_re);
+    let zs = seeded(&z, vars, |v, i| Dual::<N>::variable(v, i), Dual::<N>::constant);
     let s = dynamics_lagrange(m, &zs[..nx], &zs[nx..], p, a, b);
-    if let Some(g) = &s.eps.0 {
-        let t = k - 1;
-        for (ii, &pi) in pos.iter().enumerate() {
-            out[t * k + pi] = g[ii];
-            out[pi * k + t] = g[ii];
-        }
+    let t = k - 1;
+    for (ii, &pi) in pos.iter().enumerate() {
+        out[t * k + pi] = s.g[ii];
+        out[pi * k + t] = s.g[ii];
     }
 }
 

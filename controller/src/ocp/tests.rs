@@ -364,9 +364,12 @@ fn ipm_vehicle_problems_solve_and_agree_with_the_sqp() {
     let (tr, r) = solve_ipm(catalog::ch6_four_region(1, 8));
     assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
     assert!(max_violation(&tr, &r.x) < 1e-7);
-    // Warm start from the solution: a few iterations back to the same point.
-    let r2 = IpmSolver::new(IpmSettings::default()).solve(&tr, &r.warm_start());
+    // Warm start from the SQP's solution of the same NLP (a strict local minimum: the SQP's
+    // QPs see a convexified Hessian, so it stops at no saddle): a few iterations, same point.
+    let (_, rs) = solve(catalog::ch6_four_region(1, 8));
+    assert_eq!(rs.status, Status::Converged, "{:?}", rs.stats);
+    let r2 = IpmSolver::new(IpmSettings::default()).solve(&tr, &rs.warm_start());
     assert_eq!(r2.status, Status::Converged, "{:?}", r2.stats);
     assert!(r2.stats.iterations <= 10, "{}", r2.stats.iterations);
-    assert!((r2.objective - r.objective).abs() < 1e-5 * r.objective.abs(), "{} vs {}", r2.objective, r.objective);
+    assert!((r2.objective - rs.objective).abs() < 1e-6 * rs.objective.abs(), "{} vs {}", r2.objective, rs.objective);
 }

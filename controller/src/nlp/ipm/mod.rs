@@ -51,8 +51,9 @@ impl IpmSolver {
         Self { settings }
     }
 
-    /// Solve from `warm.x`; with `warm.lambda` (and `warm.z_bounds`) the barrier starts at
-    /// `mu_init_warm` and the point is pushed into the bounds by `bound_push_warm` only.
+    /// Solve from `warm.x`; with `warm.lambda` (and `warm.z_bounds`) the point is pushed into
+    /// the bounds by `bound_push_warm` only and the barrier starts where that point is centred
+    /// (its mean complementarity, within [`IpmSettings::mu_warm_min`, `IpmSettings::mu_init_warm`]).
     pub fn solve<P: Nlp + ?Sized>(&self, nlp: &P, warm: &WarmStart) -> SqpResult {
         let st = &self.settings;
         let start = Instant::now();
@@ -110,33 +111,69 @@ impl IpmSolver {
         stats.time_eval += te.elapsed().as_secs_f64();
         let s: Vec<f64> = (0..m).map(|i| if ineq[i] { sb.push_inside(i, c[i], push) } else { 0.0 }).collect();
         // Bound multipliers: from the warm start's signed z (z > 0 at an upper bound) or 1.
+        // A warm start begins at the barrier parameter its own point is centred for: the mean
+        // complementarity gap * z of its multipliers, clipped to [mu_warm_min, mu_init_warm];
+        // a multiplier below mu0 / gap (an inactive bound) is raised to it, so every pair
+        // starts with gap * z >= mu0 and no pair far below the others.
         let mut zl = vec![0.0; n];
         let mut zu = vec![0.0; n];
-        let zfloor = if warm_given { st.mu_init_warm } else { 1.0 };
-        for j in 0..n {
-            let zw = warm.z_bounds.get(j).copied().filter(|v| v.is_finite() && warm_given).unwrap_or(0.0);
-            if xb.has_lo[j] {
-                zl[j] = if warm_given { (-zw).max(zfloor) } else { 1.0 };
-            }
-            if xb.has_hi[j] {
-                zu[j] = if warm_given { zw.max(zfloor) } else { 1.0 };
-            }
-        }
         let mut lam = vec![0.0; m];
         let mut vl = vec![0.0; m];
         let mut vu = vec![0.0; m];
+        let mut mu0 = st.mu_init;
         if warm_given {
             for i in 0..m {
-                let l = if warm.lambda[i].is_finite() && kind[i] != RowKind::Free { warm.lambda[i] } else { 0.0 };
-                lam[i] = l;
+                lam[i] = if warm.lambda[i].is_finite() && kind[i] != RowKind::Free { warm.lambda[i] } else { 0.0 };
+            }
+            let zw = |j: usize| warm.z_bounds.get(j).copied().filter(|v| v.is_finite()).unwrap_or(0.0);
+            let (mut sum, mut count) = (0.0, 0usize);
+            for j in 0..n {
+                if xb.has_lo[j] {
+                    sum += xb.gap_lo(j, x[j]) * (-zw(j)).max(0.0);
+                    count += 1;
+                }
+                if xb.has_hi[j] {
+                    sum += xb.gap_hi(j, x[j]) * zw(j).max(0.0);
+                    count += 1;
+                }
+            }
+            for i in 0..m {
                 if sb.has_lo[i] {
-                    vl[i] = (-l).max(zfloor);
+                    sum += sb.gap_lo(i, s[i]) * (-lam[i]).max(0.0);
+                    count += 1;
                 }
                 if sb.has_hi[i] {
-                    vu[i] = l.max(zfloor);
+                    sum += sb.gap_hi(i, s[i]) * lam[i].max(0.0);
+                    count += 1;
+                }
+            }
+            mu0 = if count > 0 { sum / count as f64 } else { st.mu_init_warm };
+            mu0 = mu0.clamp(st.mu_warm_min, st.mu_init_warm);
+            for j in 0..n {
+                if xb.has_lo[j] {
+                    zl[j] = (-zw(j)).max(mu0 / xb.gap_lo(j, x[j]));
+                }
+                if xb.has_hi[j] {
+                    zu[j] = zw(j).max(mu0 / xb.gap_hi(j, x[j]));
+                }
+            }
+            for i in 0..m {
+                if sb.has_lo[i] {
+                    vl[i] = (-lam[i]).max(mu0 / sb.gap_lo(i, s[i]));
+                }
+                if sb.has_hi[i] {
+                    vu[i] = lam[i].max(mu0 / sb.gap_hi(i, s[i]));
                 }
             }
         } else {
+            for j in 0..n {
+                if xb.has_lo[j] {
+                    zl[j] = 1.0;
+                }
+                if xb.has_hi[j] {
+                    zu[j] = 1.0;
+                }
+            }
             for i in 0..m {
                 if sb.has_lo[i] {
                     vl[i] = 1.0;
@@ -178,7 +215,7 @@ impl IpmSolver {
                 }
             }
         }
-        let mut mu = if warm_given { st.mu_init_warm } else { st.mu_init };
+        let mut mu = mu0;
         let mu_min = (st.tol_complementarity.min(st.tol_stationarity) / (KAPPA_EPS + 1.0)).min(1e-9);
         let mut tau = st.tau_min.max(1.0 - mu);
         let mut filter: Vec<(f64, f64)> = Vec::new();

@@ -23,8 +23,10 @@ pub struct IpmSettings {
     pub acceptable_iter: usize,
     /// Initial barrier parameter (default 0.1).
     pub mu_init: f64,
-    /// Initial barrier parameter when the start has multipliers (default 1e-4).
+    /// Largest and smallest initial barrier parameter when the start has multipliers: the
+    /// start's mean complementarity clipped to this range (defaults 1e-4, 1e-8).
     pub mu_init_warm: f64,
+    pub mu_warm_min: f64,
     /// Barrier decrease: mu <- max(mu_min, min(kappa_mu mu, mu^theta_mu)) (defaults 0.2, 1.5).
     pub kappa_mu: f64,
     pub theta_mu: f64,
@@ -59,6 +61,7 @@ impl Default for IpmSettings {
             acceptable_iter: 10,
             mu_init: 0.1,
             mu_init_warm: 1e-4,
+            mu_warm_min: 1e-8,
             kappa_mu: 0.2,
             theta_mu: 1.5,
             tau_min: 0.99,
@@ -90,6 +93,6 @@ pub struct IpmSettingsBuilder(IpmSettings);
 
 settings_builder!(IpmSettingsBuilder => IpmSettings { max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
-    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64,
+    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64, mu_warm_min: f64,
     kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
     constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool });
