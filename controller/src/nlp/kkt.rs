@@ -9,28 +9,14 @@
 //! Lagrangian Hessian assembled from the NLP's dense blocks, D_x and D_c are diagonals the
 //! solver sets every iteration (barrier terms plus regularisation). The sparsity is laid out
 //! once per NLP, with a map from every Hessian-block and Jacobian entry to its position, so an
-//! iteration only refills values. The factorisation is faer's simplicial sparse LDL^T in an
-//! AMD ordering without pivoting; the signs of D give the inertia, which the solver needs to
-//! know the step is a descent direction (Wachter & Biegler 2006, Sec. 3.1).
+//! iteration only refills values. The factorisation is the sparse LDL^T of [`super::ldl`]
+//! (AMD ordering, no pivoting, everything symbolic done once); the signs of D give the
+//! inertia, which the solver needs to know the step is a descent direction (Wachter & Biegler
+//! 2006, Sec. 3.1).
 
+use super::ldl::Ldl;
+pub(crate) use super::ldl::Inertia;
 use super::Nlp;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw,
-    SymmetricOrdering,
-};
-use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Par, Side, Spec};
-
-/// Inertia of a factorised KKT matrix: counts of positive, negative and zero pivots.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Inertia {
-    pub pos: usize,
-    pub neg: usize,
-    pub zero: usize,
-}
 
 pub(crate) struct Kkt {
     pub nf: usize,
@@ -44,9 +30,7 @@ pub(crate) struct Kkt {
     hess_scatter: Vec<(usize, usize, usize)>,
     /// Position of each Jacobian entry (or `usize::MAX` for a fixed variable's column).
     jac_pos: Vec<usize>,
-    symbolic: SymbolicCholesky<usize>,
-    l_values: Vec<f64>,
-    work: MemBuffer,
+    ldl: Ldl,
 }
 
 impl Kkt {
@@ -97,21 +81,10 @@ impl Kkt {
                 }
             })
             .collect();
-        let symb = SymbolicSparseColMatRef::new_checked(dim, dim, &colptr, None, &rowval);
-        let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-            ..Default::default()
-        };
-        let symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params)
-            .map_err(|e| format!("KKT symbolic factorisation: {e:?}"))?;
-        let l_values = vec![0.0; symbolic.len_val()];
+        let ldl = Ldl::new(dim, &colptr, &rowval)?;
         if std::env::var_os("AGV_KKT_INFO").is_some() {
-            eprintln!("kkt dim={dim} nnz(upper)={} nnz(L)={}", rowval.len(), symbolic.len_val());
+            eprintln!("kkt dim={dim} nnz(upper)={} nnz(L)={} (multiply-adds, max column) of a factorisation={:?}", rowval.len(), ldl.nnz_l(), ldl.work());
         }
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Spec::<LdltParams, f64>::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-        ]);
         let values = vec![0.0; rowval.len()];
         Ok(Self {
             nf,
@@ -122,9 +95,7 @@ impl Kkt {
             diag,
             hess_scatter,
             jac_pos,
-            symbolic,
-            l_values,
-            work: MemBuffer::new(req),
+            ldl,
         })
     }
 
@@ -159,50 +130,14 @@ impl Kkt {
         }
     }
 
-    /// Factorise; `None` on an exactly zero pivot (singular in this ordering).
+    /// Factorise; `None` if a pivot is not finite.
     pub fn factor(&mut self) -> Option<Inertia> {
-        let dim = self.dim();
-        let symb = SymbolicSparseColMatRef::new_checked(dim, dim, &self.colptr, None, &self.rowval);
-        let a = SparseColMatRef::new(symb, &self.values);
-        let ok = self
-            .symbolic
-            .factorize_numeric_ldlt(
-                &mut self.l_values,
-                a,
-                Side::Upper,
-                LdltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut self.work),
-                Spec::<LdltParams, f64>::default(),
-            )
-            .is_ok();
-        if !ok {
-            return None;
-        }
-        let SymbolicCholeskyRaw::Simplicial(s) = self.symbolic.raw() else { return None };
-        let cp = s.col_ptr();
-        let mut inertia = Inertia { pos: 0, neg: 0, zero: 0 };
-        for j in 0..dim {
-            let d = self.l_values[cp[j]];
-            if !d.is_finite() {
-                return None;
-            }
-            if d > 0.0 {
-                inertia.pos += 1;
-            } else if d < 0.0 {
-                inertia.neg += 1;
-            } else {
-                inertia.zero += 1;
-            }
-        }
-        Some(inertia)
+        self.ldl.factor(&self.values)
     }
 
     /// Solve with the last factorisation, in place.
     pub fn solve(&mut self, rhs: &mut [f64]) {
-        let n = rhs.len();
-        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
-        ldlt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(rhs, n, 1), Par::Seq, MemStack::new(&mut self.work));
+        self.ldl.solve(rhs);
     }
 
     /// y = K x with the matrix as filled (for iterative refinement).

@@ -23,6 +23,7 @@ macro_rules! settings_builder {
 
 pub mod ipm;
 mod kkt;
+mod ldl;
 pub mod psd;
 pub mod qp;
 pub mod sqp;

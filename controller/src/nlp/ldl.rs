@@ -1,0 +1,301 @@
+//! Sparse LDL^T without pivoting on a fixed pattern, for the interior point's KKT matrix.
+//!
+//! The up-looking algorithm of Davis's LDL (T. A. Davis, "Algorithm 849: a concise sparse
+//! Cholesky factorization package", ACM TOMS 31(4), 2005), with everything that depends only
+//! on the pattern done once: the fill-reducing ordering (AMD, from faer), the elimination
+//! tree, the pattern of every row of L in topological order and the position of every entry
+//! of L. A numeric factorisation is then two tight loops over precomputed indices: no
+//! elimination-tree walks and no permutation of the matrix (the caller's values are
+//! scattered straight into permuted order by a precomputed map). The KKT matrix is
+//! refactorised after every inertia correction of every iteration, so this is the solver's
+//! inner loop.
+
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::SymbolicSparseColMatRef;
+use faer::Side;
+
+/// Counts of positive, negative and zero pivots of D.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Inertia {
+    pub pos: usize,
+    pub neg: usize,
+    pub zero: usize,
+}
+
+pub(crate) struct Ldl {
+    n: usize,
+    /// perm[new] = old.
+    perm: Vec<usize>,
+    /// Upper-triangle CSC pattern of the permuted matrix: column pointers and rows.
+    cp: Vec<usize>,
+    ci: Vec<usize>,
+    /// Position in the permuted values of each entry of the caller's upper CSC values.
+    scatter: Vec<usize>,
+    /// Row patterns of L (rows k: `rows[rp[k]..rp[k+1]]`, topological order) and, for each of
+    /// those entries (k, j), the position of L[k, j] in column j's storage.
+    rp: Vec<usize>,
+    rows: Vec<usize>,
+    lpos: Vec<usize>,
+    /// Column pointers, row indices and values of the strict lower part of L.
+    lp: Vec<usize>,
+    li: Vec<usize>,
+    lx: Vec<f64>,
+    d: Vec<f64>,
+    cx: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl Ldl {
+    /// Analyse the symmetric matrix given by its upper-triangle CSC pattern (every diagonal
+    /// entry present, rows sorted within each column).
+    pub fn new(n: usize, colptr: &[usize], rowval: &[usize]) -> Result<Self, String> {
+        let symb = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
+        let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL, ..Default::default() };
+        let faer_symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params)
+            .map_err(|e| format!("KKT ordering: {e:?}"))?;
+        let perm: Vec<usize> = match faer_symbolic.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
+        let mut inv = vec![0; n];
+        for (new, &old) in perm.iter().enumerate() {
+            inv[old] = new;
+        }
+        // The permuted upper triangle: entry (r, c) of the original goes to (inv r, inv c),
+        // swapped into the upper triangle.
+        let mut entries: Vec<(usize, usize, usize)> = Vec::with_capacity(rowval.len());
+        for c in 0..n {
+            for p in colptr[c]..colptr[c + 1] {
+                let (a, b) = (inv[rowval[p]], inv[c]);
+                entries.push((a.min(b), a.max(b), p));
+            }
+        }
+        entries.sort_unstable_by_key(|&(r, c, _)| (c, r));
+        let mut cp = vec![0; n + 1];
+        let mut ci = Vec::with_capacity(entries.len());
+        let mut scatter = vec![0; rowval.len()];
+        for (q, &(r, c, p)) in entries.iter().enumerate() {
+            cp[c + 1] += 1;
+            ci.push(r);
+            scatter[p] = q;
+        }
+        for c in 0..n {
+            cp[c + 1] += cp[c];
+        }
+        // Elimination tree and the row patterns of L (Davis's ldl_symbolic, then the ereach of
+        // ldl_numeric, kept).
+        let mut parent = vec![usize::MAX; n];
+        let mut flag = vec![usize::MAX; n];
+        let mut lnz = vec![0usize; n];
+        let (mut rp, mut rows) = (vec![0; n + 1], Vec::new());
+        let mut stack = Vec::with_capacity(n);
+        for k in 0..n {
+            flag[k] = k;
+            let start = rows.len();
+            for p in cp[k]..cp[k + 1] {
+                let mut i = ci[p];
+                if i >= k {
+                    continue;
+                }
+                stack.clear();
+                while flag[i] != k {
+                    if parent[i] == usize::MAX {
+                        parent[i] = k;
+                    }
+                    stack.push(i);
+                    flag[i] = k;
+                    i = parent[i];
+                }
+                // This path (i first, its ancestors after) goes in front of the pattern so far.
+                rows.splice(start..start, stack.iter().copied());
+            }
+            for &j in &rows[start..] {
+                lnz[j] += 1;
+            }
+            rp[k + 1] = rows.len();
+        }
+        let mut lp = vec![0; n + 1];
+        for j in 0..n {
+            lp[j + 1] = lp[j] + lnz[j];
+        }
+        let mut fill = lp[..n].to_vec();
+        let mut li = vec![0; lp[n]];
+        let mut lpos = vec![0; rows.len()];
+        for k in 0..n {
+            for q in rp[k]..rp[k + 1] {
+                let j = rows[q];
+                lpos[q] = fill[j];
+                li[fill[j]] = k;
+                fill[j] += 1;
+            }
+        }
+        let nnz_l = lp[n];
+        Ok(Self {
+            n,
+            perm,
+            cx: vec![0.0; ci.len()],
+            cp,
+            ci,
+            scatter,
+            rp,
+            rows,
+            lpos,
+            lp,
+            li,
+            lx: vec![0.0; nnz_l],
+            d: vec![0.0; n],
+            y: vec![0.0; n],
+        })
+    }
+
+    /// Nonzeros of the strict lower triangle of L.
+    pub fn nnz_l(&self) -> usize {
+        self.lp[self.n]
+    }
+
+    /// Multiply-adds of one numeric factorisation, and the largest column count of L.
+    pub fn work(&self) -> (usize, usize) {
+        let mut w = 0;
+        for k in 0..self.n {
+            for q in self.rp[k]..self.rp[k + 1] {
+                w += self.lpos[q] - self.lp[self.rows[q]];
+            }
+        }
+        let max_col = (0..self.n).map(|j| self.lp[j + 1] - self.lp[j]).max().unwrap_or(0);
+        (w, max_col)
+    }
+
+    /// Factorise the matrix with the analysed pattern and these upper-triangle values (in the
+    /// caller's CSC order). `None` if a pivot is not finite; zero pivots count in the inertia.
+    pub fn factor(&mut self, values: &[f64]) -> Option<Inertia> {
+        self.cx.fill(0.0);
+        for (p, &q) in self.scatter.iter().enumerate() {
+            self.cx[q] += values[p];
+        }
+        let (y, lx, li, d) = (&mut self.y[..], &mut self.lx[..], &self.li[..], &mut self.d[..]);
+        let mut inertia = Inertia { pos: 0, neg: 0, zero: 0 };
+        for k in 0..self.n {
+            // y = column k of the upper triangle (rows <= k).
+            let (a, b) = (self.cp[k], self.cp[k + 1]);
+            for (&i, &v) in self.ci[a..b].iter().zip(&self.cx[a..b]) {
+                y[i] += v;
+            }
+            let mut dk = y[k];
+            y[k] = 0.0;
+            let (a, b) = (self.rp[k], self.rp[k + 1]);
+            for (&j, &end) in self.rows[a..b].iter().zip(&self.lpos[a..b]) {
+                let yj = y[j];
+                y[j] = 0.0;
+                let start = self.lp[j];
+                for (&i, &l) in li[start..end].iter().zip(&lx[start..end]) {
+                    y[i] -= l * yj;
+                }
+                let l = yj / d[j];
+                dk -= l * yj;
+                lx[end] = l;
+            }
+            if !dk.is_finite() {
+                return None;
+            }
+            if dk > 0.0 {
+                inertia.pos += 1;
+            } else if dk < 0.0 {
+                inertia.neg += 1;
+            } else {
+                inertia.zero += 1;
+            }
+            d[k] = dk;
+        }
+        Some(inertia)
+    }
+
+    /// Solve with the last factorisation, in place (`rhs` in the caller's ordering).
+    pub fn solve(&mut self, rhs: &mut [f64]) {
+        let n = self.n;
+        let y = &mut self.y;
+        for k in 0..n {
+            y[k] = rhs[self.perm[k]];
+        }
+        for j in 0..n {
+            let yj = y[j];
+            if yj != 0.0 {
+                let (a, b) = (self.lp[j], self.lp[j + 1]);
+                for (&i, &l) in self.li[a..b].iter().zip(&self.lx[a..b]) {
+                    y[i] -= l * yj;
+                }
+            }
+        }
+        for (v, &dk) in y.iter_mut().zip(&self.d) {
+            *v /= dk;
+        }
+        for j in (0..n).rev() {
+            let (a, b) = (self.lp[j], self.lp[j + 1]);
+            let mut s = y[j];
+            for (&i, &l) in self.li[a..b].iter().zip(&self.lx[a..b]) {
+                s -= l * y[i];
+            }
+            y[j] = s;
+        }
+        for k in 0..n {
+            rhs[self.perm[k]] = y[k];
+        }
+        y.fill(0.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small indefinite KKT-like matrix: factor, check the inertia, solve, check the residual.
+    #[test]
+    fn factors_and_solves_an_indefinite_kkt_matrix() {
+        // [ H  J^T ; J  -D_c ] with H = tridiagonal SPD (4x4), J = 2x4.
+        let n = 6;
+        let mut dense = vec![vec![0.0; n]; n];
+        for i in 0..4 {
+            dense[i][i] = 4.0 + i as f64;
+            if i + 1 < 4 {
+                dense[i][i + 1] = -1.0;
+                dense[i + 1][i] = -1.0;
+            }
+        }
+        let j = [[1.0, 0.0, 2.0, 0.0], [0.0, 1.0, 0.0, -1.0]];
+        for r in 0..2 {
+            for c in 0..4 {
+                dense[4 + r][c] = j[r][c];
+                dense[c][4 + r] = j[r][c];
+            }
+            dense[4 + r][4 + r] = [-0.5, -1e-3][r]; // an inequality's barrier term, a small delta_c
+        }
+        let (mut colptr, mut rowval, mut vals) = (vec![0], vec![], vec![]);
+        for c in 0..n {
+            for r in 0..=c {
+                if dense[r][c] != 0.0 || r == c {
+                    rowval.push(r);
+                    vals.push(dense[r][c]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        let mut ldl = Ldl::new(n, &colptr, &rowval).expect("analysis");
+        let inertia = ldl.factor(&vals).expect("factor");
+        assert_eq!(inertia, Inertia { pos: 4, neg: 2, zero: 0 });
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut x = b.clone();
+        ldl.solve(&mut x);
+        for r in 0..n {
+            let ax: f64 = (0..n).map(|c| dense[r][c] * x[c]).sum();
+            assert!((ax - b[r]).abs() < 1e-9 * (1.0 + b[r].abs()), "row {r}: {ax} vs {}", b[r]);
+        }
+        // Refactorise with other values on the same pattern (the solver's use).
+        let vals2: Vec<f64> = vals.iter().map(|v| v * 2.0).collect();
+        assert_eq!(ldl.factor(&vals2), Some(inertia));
+        let mut x2 = b.clone();
+        ldl.solve(&mut x2);
+        for r in 0..n {
+            assert!((x2[r] - 0.5 * x[r]).abs() < 1e-9 * (1.0 + x[r].abs()));
+        }
+    }
+}
