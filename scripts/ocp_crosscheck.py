@@ -8,6 +8,7 @@ times repeated solves and compares with our SQP's result.
 """
 import glob
 import json
+import os
 import math
 import statistics
 import sys
@@ -311,6 +312,14 @@ def main():
         w, obj, g = transcribe(spec)
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-9, "ipopt.max_iter": 3000}
+        # AGV_IPOPT_OPTS="mu_strategy=adaptive,mu_init=0.01" adds IPOPT options (experiments).
+        for kv in filter(None, os.environ.get("AGV_IPOPT_OPTS", "").split(",")):
+            k, v = kv.split("=")
+            try:
+                v = float(v) if "." in v or "e" in v else int(v)
+            except ValueError:
+                pass
+            opts["ipopt." + k] = v
         solver = ca.nlpsol("s", "ipopt", {"x": w, "f": obj, "g": g}, opts)
         xl = [num(v) for v in spec["x_lo"]]
         xh = [num(v) for v in spec["x_hi"]]

@@ -101,9 +101,33 @@ impl VariableSpeed3Dof {
 
     /// xi' = f_3DoF(xi) + B_3DoF zeta, eq. (6.11).
     pub fn dynamics<S: Scalar>(&self, x: &[S], u: &[S], dx: &mut [S]) {
+        let f = self.forces(x);
+        self.dynamics_from(x, u, &f, dx);
+    }
+
+    /// Rear tire vertical loads: (6.22)-(6.23) with dF_zx = K_zx (U' - V r) (6.24) and
+    /// dF_zyr = K_zyr (V' + U r) = K_zyr (F_yf + F_yr) / M_t (6.26 with 6.11).
+    pub fn rear_loads<S: Scalar>(&self, x: &[S]) -> RearLoads<S> {
+        let f = self.forces(x);
+        self.rear_loads_from(x, &f)
+    }
+
+    /// [`Self::dynamics`] and [`Self::rear_loads`] with one evaluation of the tire forces (the
+    /// OCP's node functions need both; the tires are most of their cost).
+    pub fn dynamics_and_rear_loads<S: Scalar>(&self, x: &[S], u: &[S], dx: &mut [S]) -> RearLoads<S> {
+        let f = self.forces(x);
+        self.dynamics_from(x, u, &f, dx);
+        self.rear_loads_from(x, &f)
+    }
+
+    fn forces<S: Scalar>(&self, x: &[S]) -> AxleForces<S> {
+        let (uu, v, r, delta, ax) = (x[3], x[4], x[5], x[6], x[7]);
+        axle_forces(&self.params, self.tire, self.load_transfer, uu, v, r, delta, ax)
+    }
+
+    fn dynamics_from<S: Scalar>(&self, x: &[S], u: &[S], f: &AxleForces<S>, dx: &mut [S]) {
         let p = &self.params;
-        let (psi, uu, v, r, delta, ax) = (x[2], x[3], x[4], x[5], x[6], x[7]);
-        let f = axle_forces(p, self.tire, self.load_transfer, uu, v, r, delta, ax);
+        let (psi, uu, v, r, ax) = (x[2], x[3], x[4], x[5], x[7]);
         let (s, co) = psi.sin_cos();
         let lat = v + r * p.lf;
         dx[0] = uu * co - lat * s;
@@ -116,12 +140,9 @@ impl VariableSpeed3Dof {
         dx[7] = u[1];
     }
 
-    /// Rear tire vertical loads: (6.22)-(6.23) with dF_zx = K_zx (U' - V r) (6.24) and
-    /// dF_zyr = K_zyr (V' + U r) = K_zyr (F_yf + F_yr) / M_t (6.26 with 6.11).
-    pub fn rear_loads<S: Scalar>(&self, x: &[S]) -> RearLoads<S> {
+    fn rear_loads_from<S: Scalar>(&self, x: &[S], f: &AxleForces<S>) -> RearLoads<S> {
         let p = &self.params;
-        let (uu, v, r, delta, ax) = (x[3], x[4], x[5], x[6], x[7]);
-        let f = axle_forces(p, self.tire, self.load_transfer, uu, v, r, delta, ax);
+        let (v, r, ax) = (x[4], x[5], x[7]);
         let dfx = (ax - v * r) * p.k_zx;
         let dfy = (f.fyf + f.fyr) * (p.k_zyr / p.mass);
         let base = (dfx + p.fz_r0()) * 0.5;

@@ -77,20 +77,16 @@ fn node_first_n<M: OcpModel, const N: usize, const H: usize>(m: &M, x: &[f64], u
         u.iter().enumerate().map(|(i, &v)| Dual::<N>::variable(v, nx + i)).collect();
     let zero = Dual::<N>::constant(0.0);
     let mut f = vec![zero; nx];
-    m.dynamics(&xs, &us, p, &mut f);
+    let mut g = vec![zero; ng];
+    let l = m.node(&xs, &us, p, &mut f, &mut g);
     for (i, fi) in f.iter().enumerate() {
         out.f[i] = fi.re;
         d1(fi, &mut out.jf[i * nz..(i + 1) * nz]);
     }
-    if ng > 0 {
-        let mut g = vec![zero; ng];
-        m.path(&xs, &us, p, &mut g);
-        for (i, gi) in g.iter().enumerate() {
-            out.g[i] = gi.re;
-            d1(gi, &mut out.jg[i * nz..(i + 1) * nz]);
-        }
+    for (i, gi) in g.iter().enumerate() {
+        out.g[i] = gi.re;
+        d1(gi, &mut out.jg[i * nz..(i + 1) * nz]);
     }
-    let l = m.lagrange(&xs, &us, p);
     out.l = l.re;
     d1(&l, &mut out.gl[..nz]);
 }
@@ -131,14 +127,8 @@ fn node_hess_n<M: OcpModel, const N: usize, const H: usize>(
         x.iter().enumerate().map(|(i, &v)| Dual2::<N, H>::variable(v, i)).collect();
     let us: Vec<Dual2<N, H>> =
         u.iter().enumerate().map(|(i, &v)| Dual2::<N, H>::variable(v, nx + i)).collect();
-    let mut s = dynamics_lagrange(m, &xs, &us, p, a, b);
-    if let Some(tv) = t {
-        let ts = Dual2::<N, H>::variable(tv, nx + nu);
-        s *= ts;
-    }
-    if !mu.is_empty() && mu.iter().any(|&v| v != 0.0) {
-        s = add_weighted_path(m, &xs, &us, p, mu, s);
-    }
+    let t = t.map(|tv| Dual2::<N, H>::variable(tv, nx + nu));
+    let s = weighted_node(m, &xs, &us, p, t, a, b, mu);
     copy_hess(&s, k, out);
 }
 
@@ -359,10 +349,13 @@ pub(crate) fn node_hess_reduced<M: OcpModel>(
     }
 }
 
-/// phi = a^T f(z) + b L(z) at z = (x, u), in any scalar type (entries of a that are 0 skipped).
-fn dynamics_lagrange<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], a: &[f64], b: f64) -> S {
+/// T (a^T f(z) + b L(z)) + mu^T g(z) at z = (x, u) from one [`OcpModel::node`] call, in any
+/// scalar type; T is 1 if not given, zero weights are skipped and an empty `mu` skips g.
+#[allow(clippy::too_many_arguments)]
+fn weighted_node<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], t: Option<S>, a: &[f64], b: f64, mu: &[f64]) -> S {
     let mut f = vec![S::from(0.0); x.len()];
-    m.dynamics(x, u, p, &mut f);
+    let mut g = vec![S::from(0.0); m.n_path(p)];
+    let l = m.node(x, u, p, &mut f, &mut g);
     let mut s = S::from(0.0);
     for (fi, &ai) in f.iter().zip(a) {
         if ai != 0.0 {
@@ -370,15 +363,24 @@ fn dynamics_lagrange<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64],
         }
     }
     if b != 0.0 {
-        s += m.lagrange(x, u, p) * b;
+        s += l * b;
+    }
+    if let Some(t) = t {
+        s *= t;
+    }
+    for (gi, &mi) in g.iter().zip(mu) {
+        if mi != 0.0 {
+            s += *gi * mi;
+        }
     }
     s
 }
 
-/// s + mu^T g(z), the path constraints weighted (zero weights skipped), added term by term.
-fn add_weighted_path<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], mu: &[f64], mut s: S) -> S {
+/// mu^T g(z) alone (an end-point block: no dynamics), zero weights skipped.
+fn weighted_path<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], mu: &[f64]) -> S {
     let mut g = vec![S::from(0.0); mu.len()];
     m.path(x, u, p, &mut g);
+    let mut s = S::from(0.0);
     for (gi, &mi) in g.iter().zip(mu) {
         if mi != 0.0 {
             s += *gi * mi;
@@ -414,16 +416,11 @@ fn node_hess_sub<M: OcpModel, const N: usize, const H: usize>(
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
     let zs = seeded(&z, vars, |v, i| Dual2::<N, H>::variable(v, i), Dual2::<N, H>::constant);
-    let mut s = Dual2::<N, H>::constant(0.0);
-    if a.iter().any(|&v| v != 0.0) || b != 0.0 {
-        s = dynamics_lagrange(m, &zs[..nx], &zs[nx..], p, a, b);
-        if let Some(tv) = t {
-            s *= tv;
-        }
-    }
-    if mu.iter().any(|&v| v != 0.0) {
-        s = add_weighted_path(m, &zs[..nx], &zs[nx..], p, mu, s);
-    }
+    let s = if a.iter().any(|&v| v != 0.0) || b != 0.0 {
+        weighted_node(m, &zs[..nx], &zs[nx..], p, t.map(Dual2::<N, H>::constant), a, b, mu)
+    } else {
+        weighted_path(m, &zs[..nx], &zs[nx..], p, mu)
+    };
     for (jj, &pj) in pos.iter().enumerate() {
         for (ii, &pi) in pos.iter().enumerate() {
             out[pj * k + pi] = s.hess(ii, jj);
@@ -447,7 +444,7 @@ fn node_grad_sub<M: OcpModel, const N: usize, const H: usize>(
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
     let zs = seeded(&z, vars, |v, i| Dual::<N>::variable(v, i), Dual::<N>::constant);
-    let s = dynamics_lagrange(m, &zs[..nx], &zs[nx..], p, a, b);
+    let s = weighted_node(m, &zs[..nx], &zs[nx..], p, None, a, b, &[]);
     let t = k - 1;
     for (ii, &pi) in pos.iter().enumerate() {
         out[t * k + pi] = s.g[ii];
@@ -498,6 +495,23 @@ mod tests {
                 };
                 assert!((fullp[j * nz + i] - r).abs() <= 1e-9 * (1.0 + r.abs()));
             }
+        }
+    }
+
+    /// `OcpModel::node` (shared tire forces on Ch. 6) equals the three separate functions.
+    #[test]
+    fn node_equals_dynamics_path_and_lagrange() {
+        let p6 = catalog::ch6_four_region(1, 4);
+        let m = &p6.ocp.model;
+        let z = [30.0, -2.0, 0.1, 17.0, 0.3, 0.05, 0.01, 0.4, 0.02, -0.3];
+        for ph in &p6.ocp.phases {
+            let ng = m.n_path(&ph.params);
+            let (mut f1, mut g1, mut f2, mut g2) = (vec![0.0; 8], vec![0.0; ng], vec![0.0; 8], vec![0.0; ng]);
+            let l1 = m.node(&z[..8], &z[8..], &ph.params, &mut f1, &mut g1);
+            m.dynamics(&z[..8], &z[8..], &ph.params, &mut f2);
+            m.path(&z[..8], &z[8..], &ph.params, &mut g2);
+            let l2 = m.lagrange(&z[..8], &z[8..], &ph.params);
+            assert_eq!((f1, g1, l1), (f2, g2, l2));
         }
     }
 

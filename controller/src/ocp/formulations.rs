@@ -3,6 +3,7 @@
 //! A x + B y <= C, stored flat as [A_1, B_1, C_1, A_2, ...].
 
 use super::{Guess, OcpModel};
+use crate::models::bicycle::RearLoads;
 use crate::models::{c, ConstantSpeed2Dof, Scalar, VariableSpeed3Dof};
 use serde::{Deserialize, Serialize};
 
@@ -254,6 +255,26 @@ impl VariableSpeedOcp {
     }
 }
 
+impl VariableSpeedOcp {
+    fn path_from<S: Scalar>(&self, x: &[S], p: &[f64], loads: &RearLoads<S>, g: &mut [S]) {
+        // Rear wheel loads in kN, (6.27)-(6.28): >= F_z,threshold.
+        g[0] = loads.rl * 1e-3;
+        g[1] = loads.rr * 1e-3;
+        // Acceleration limits (6.15) with (6.17)-(6.18).
+        let pv = &self.vehicle.params;
+        g[2] = x[7] - pv.ax_max(x[3]);
+        g[3] = pv.ax_min(x[3]) - x[7];
+        region(x[0], x[1], p, &mut g[VS_PATH..]); // (6.5) = (6.19)
+    }
+
+    fn lagrange_from<S: Scalar>(&self, x: &[S], u: &[S], loads: &RearLoads<S>) -> S {
+        // Integral terms of (6.33).
+        let soft = ((loads.rl - self.fz_a) / (-self.fz_b)).tanh() + ((loads.rr - self.fz_a) / (-self.fz_b)).tanh();
+        let cf = x[6] * x[6] * self.w_delta + u[0] * u[0] * self.w_gamma + u[1] * u[1] * self.w_j;
+        line_term(&self.target, x[0], x[1]) * self.w_dt + soft * self.w_fz + cf * self.w_cf
+    }
+}
+
 /// Number of model path constraints of [`VariableSpeedOcp`] before the region rows.
 const VS_PATH: usize = 4;
 
@@ -274,15 +295,8 @@ impl OcpModel for VariableSpeedOcp {
         self.vehicle.dynamics(x, u, dx); // (6.2) = (6.11)
     }
     fn path<S: Scalar>(&self, x: &[S], _u: &[S], p: &[f64], g: &mut [S]) {
-        // Rear wheel loads in kN, (6.27)-(6.28): >= F_z,threshold.
         let loads = self.vehicle.rear_loads(x);
-        g[0] = loads.rl * 1e-3;
-        g[1] = loads.rr * 1e-3;
-        // Acceleration limits (6.15) with (6.17)-(6.18).
-        let pv = &self.vehicle.params;
-        g[2] = x[7] - pv.ax_max(x[3]);
-        g[3] = pv.ax_min(x[3]) - x[7];
-        region(x[0], x[1], p, &mut g[VS_PATH..]); // (6.5) = (6.19)
+        self.path_from(x, p, &loads, g);
     }
     fn path_bounds(&self, _p: &[f64], lo: &mut [f64], hi: &mut [f64]) {
         lo.fill(f64::NEG_INFINITY);
@@ -293,11 +307,14 @@ impl OcpModel for VariableSpeedOcp {
         hi[1] = f64::INFINITY;
     }
     fn lagrange<S: Scalar>(&self, x: &[S], u: &[S], _p: &[f64]) -> S {
-        // Integral terms of (6.33).
         let loads = self.vehicle.rear_loads(x);
-        let soft = ((loads.rl - self.fz_a) / (-self.fz_b)).tanh() + ((loads.rr - self.fz_a) / (-self.fz_b)).tanh();
-        let cf = x[6] * x[6] * self.w_delta + u[0] * u[0] * self.w_gamma + u[1] * u[1] * self.w_j;
-        line_term(&self.target, x[0], x[1]) * self.w_dt + soft * self.w_fz + cf * self.w_cf
+        self.lagrange_from(x, u, &loads)
+    }
+    fn node<S: Scalar>(&self, x: &[S], u: &[S], p: &[f64], dx: &mut [S], g: &mut [S]) -> S {
+        // One evaluation of the tire forces for the dynamics and the rear loads.
+        let loads = self.vehicle.dynamics_and_rear_loads(x, u, dx); // (6.2) = (6.11)
+        self.path_from(x, p, &loads, g);
+        self.lagrange_from(x, u, &loads)
     }
     fn mayer<S: Scalar>(&self, _x0: &[S], xf: &[S], tp: S) -> S {
         let time = tp * self.w_t;

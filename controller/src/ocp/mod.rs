@@ -74,6 +74,14 @@ pub trait OcpModel {
     fn lagrange<S: Scalar>(&self, _x: &[S], _u: &[S], _p: &[f64]) -> S {
         S::from(0.0)
     }
+    /// Dynamics (into `dx`), path constraints (into `g`) and the Lagrange integrand (returned)
+    /// at one node in one call. Models whose three functions share intermediate quantities
+    /// (tire forces) override it to compute them once; it must equal the three methods.
+    fn node<S: Scalar>(&self, x: &[S], u: &[S], p: &[f64], dx: &mut [S], g: &mut [S]) -> S {
+        self.dynamics(x, u, p, dx);
+        self.path(x, u, p, g);
+        self.lagrange(x, u, p)
+    }
     /// Mayer term of (x(0), x(T_p), T_p).
     fn mayer<S: Scalar>(&self, _x0: &[S], _xf: &[S], _tp: S) -> S {
         S::from(0.0)

@@ -470,9 +470,7 @@ impl<M: OcpModel> Transcription<M> {
                         derivs::node_first(m, xs, us, par, &mut sc.node);
                         (&sc.node.f, &sc.node.g, sc.node.l)
                     } else {
-                        m.dynamics(xs, us, par, &mut sc.fx);
-                        m.path(xs, us, par, &mut sc.g);
-                        let lv = m.lagrange(xs, us, par);
+                        let lv = m.node(xs, us, par, &mut sc.fx, &mut sc.g);
                         (&sc.fx, &sc.g, lv)
                     };
                     for d in 0..nx {
