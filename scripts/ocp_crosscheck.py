@@ -306,14 +306,28 @@ def main():
     rel_diffs = {k: [] for k in SOLVERS}
     local = {k: [] for k in SOLVERS}
     ipopt_all = []
+    warm_lines = []
+    n_cold = 0
     ok = True
     for path in files:
         spec = json.load(open(path))
         w, obj, g = transcribe(spec)
+        # Warm (MPC-like) specs start IPOPT from the same primal-dual point as ours, with
+        # IPOPT's warm-start options set to our interior point's: push 1e-5 into the bounds,
+        # barrier parameter 1e-4 (our mu_init_warm, the largest we start a warm solve at).
+        warm = "lam_g0" in spec
+        n_cold += 0 if warm else 1
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-9, "ipopt.max_iter": 3000}
-        # AGV_IPOPT_OPTS="mu_strategy=adaptive,mu_init=0.01" adds IPOPT options (experiments).
-        for kv in filter(None, os.environ.get("AGV_IPOPT_OPTS", "").split(",")):
+        if warm:
+            opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                         "ipopt.warm_start_bound_push": 1e-5, "ipopt.warm_start_bound_frac": 1e-5,
+                         "ipopt.warm_start_slack_bound_push": 1e-5, "ipopt.warm_start_slack_bound_frac": 1e-5,
+                         "ipopt.warm_start_mult_bound_push": 1e-5})
+        # AGV_IPOPT_OPTS="mu_strategy=adaptive,mu_init=0.01" adds IPOPT options (experiments),
+        # AGV_IPOPT_WARM_OPTS the same for the warm specs only.
+        extra = os.environ.get("AGV_IPOPT_OPTS", "") + "," + (os.environ.get("AGV_IPOPT_WARM_OPTS", "") if warm else "")
+        for kv in filter(None, extra.split(",")):
             k, v = kv.split("=")
             try:
                 v = float(v) if "." in v or "e" in v else int(v)
@@ -329,17 +343,24 @@ def main():
         sol = None
         for _ in range(repeats):
             t0 = time.perf_counter()
-            sol = solver(x0=spec["x0"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
+            if warm:
+                sol = solver(x0=spec["x0"], lam_g0=spec["lam_g0"], lam_x0=spec["lam_x0"],
+                             lbx=xl, ubx=xh, lbg=lo, ubg=hi)
+            else:
+                sol = solver(x0=spec["x0"], lbx=xl, ubx=xh, lbg=lo, ubg=hi)
             times.append((time.perf_counter() - t0) * 1e3)
         status = solver.stats()["return_status"]
         ip_iters = solver.stats()["iter_count"]
         f_ip = float(sol["f"])
         viol_ip = violation(np.array(sol["g"]).ravel(), lo, hi, np.array(sol["x"]).ravel(), xl, xh)
         med_ip = statistics.median(times)
-        ipopt_all += times
+        if not warm:
+            ipopt_all += times
         fg = ca.Function("fg", [w], [obj, g])
         print(f"{spec['name']:28s} ipopt {status:18s} J={f_ip:.10e} viol={viol_ip:.1e} {med_ip:8.2f} ms {ip_iters} it")
         for key in SOLVERS:
+            if key not in spec["ours"]:
+                continue
             ours = spec["ours"][key]
             # Our solution evaluated with the CasADi functions too: an independent check of our NLP.
             f_o, g_o = fg(ours["x"])
@@ -347,9 +368,14 @@ def main():
             f_ours = ours["objective"]
             rel = abs(f_ours - f_ip) / max(abs(f_ip), 1e-8)
             rel_eval = abs(float(f_o) - f_ours) / max(abs(f_ours), 1e-8)
-            ours_all[key] += ours["times_ms"]
+            if warm:
+                warm_lines.append(f"crosscheck-warm: problem={spec['name']} solver={key} it_ours={ours['iterations']} "
+                                  f"it_ipopt={ip_iters} median_ms_ours={ours['median_ms']:.3f} "
+                                  f"median_ms_ipopt={med_ip:.3f} speedup={med_ip / ours['median_ms']:.2f}")
+            else:
+                ours_all[key] += ours["times_ms"]
             good = rel <= 1e-6 and viol_o <= 1e-7 and viol_ip <= 1e-7 and rel_eval <= 1e-9
-            note = "OK"
+            note = "OK" if good else "MISMATCH"
             compared = rel
             if not good and viol_o <= 1e-7 and rel_eval <= 1e-9:
                 # Different local optima from the same guess? Start IPOPT at our solution: if it
@@ -368,19 +394,23 @@ def main():
                     local[key].append(f"{spec['name']} ({'lower' if f_ours < f_ip else 'higher'} by {rel:.1e})")
                     compared = rel_pol
                     good = True
-            rel_diffs[key].append(compared)
+            if not warm:
+                rel_diffs[key].append(compared)
             ok = ok and good
             print(f"{'':28s} {key:5s} {ours['status']:18s} J={f_ours:.10e} viol={viol_o:.1e} "
                   f"{ours['median_ms']:8.2f} ms {ours['iterations']} it | rel_diff={rel:.1e} same_nlp={rel_eval:.0e} {note}")
     b = statistics.median(ipopt_all)
-    # One summary line per solver; the last one (the interior-point method) is the headline.
+    for line in warm_lines:
+        print(line)
+    # One summary line per solver over the cold problems; the last one (the interior-point
+    # method) is the headline.
     for key in SOLVERS:
         a = statistics.median(ours_all[key])
         if local[key]:
             print(f"{key}: other local optimum than IPOPT's from the same guess, objectives compared at "
                   f"our point: {', '.join(local[key])}")
         label = "crosscheck" if key == SOLVERS[-1] else f"crosscheck-{key}"
-        print(f"{label}: problems={len(files)} max_rel_obj_diff={max(rel_diffs[key]):.2e} "
+        print(f"{label}: problems={n_cold} max_rel_obj_diff={max(rel_diffs[key]):.2e} "
               f"median_ms_ours={a:.3f} median_ms_ipopt={b:.3f} speedup={b / a:.2f}")
     return 0 if ok else 1
 

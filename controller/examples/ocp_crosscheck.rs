@@ -6,6 +6,11 @@
 //! Both our NLP solvers run every problem from the same initial point: the SQP (Clarabel QPs)
 //! and the interior-point method; each result goes into the spec under `ours.<solver>`.
 //!
+//! Warm (MPC-like) specs, `*_warm`: the problem re-solved after its initial state moved, from
+//! the interior point's primal-dual solution of the original problem (`x0`, `lam_g0`,
+//! `lam_x0`, CasADi's sign convention: positive where an upper bound is active); our interior
+//! point and IPOPT (warm_start_init_point) start from that same point.
+//!
 //! Usage: `ocp_crosscheck --out DIR [--repeats K] [--linsolver qdldl|faer|auto]`
 
 use agv::nlp::{IpmSettings, IpmSolver, Nlp, SqpSettings, SqpSolver, WarmStart};
@@ -18,12 +23,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// Our result of one solver: status, objective, violation, timings and the solution.
-fn run_ours<P: Nlp>(tr: &P, x0: &[f64], repeats: usize, solve: &dyn Fn(&P, &WarmStart) -> agv::nlp::sqp::SqpResult, name: &str, solver: &str) -> Result<Value> {
+fn run_ours<P: Nlp>(tr: &P, start: &WarmStart, repeats: usize, solve: &dyn Fn(&P, &WarmStart) -> agv::nlp::sqp::SqpResult, name: &str, solver: &str) -> Result<Value> {
     let mut times = Vec::new();
     let mut result = None;
     for _ in 0..repeats.max(1) {
         let t = Instant::now();
-        let r = solve(tr, &WarmStart { x: x0.to_vec(), ..Default::default() });
+        let r = solve(tr, start);
         times.push(t.elapsed().as_secs_f64() * 1e3);
         result = Some(r);
     }
@@ -52,10 +57,44 @@ fn spec<M: OcpModel + Serialize>(kind: &str, p: Problem<M>, repeats: usize, sqp:
     let guess = p.guess.clone();
     let tr = Transcription::new(p.ocp).with_context(|| format!("transcribing {name}"))?;
     let x0 = tr.initial_point(&guess).with_context(|| format!("guess for {name}"))?;
+    let start = WarmStart { x: x0, ..Default::default() };
+    let ours = solve_both(&tr, &start, repeats, sqp, ipm, &name)?;
+    Ok(describe(kind, &name, &tr, &start, ours))
+}
+
+/// The MPC-like re-solve: solve `p` cold with the interior point, move its initial state by
+/// `moved`, and hand every solver the perturbed problem from that primal-dual solution.
+fn warm_spec<M: OcpModel + Serialize + Clone>(kind: &str, p: Problem<M>, moved: fn(&mut agv::ocp::Ocp<M>), repeats: usize, ipm: &IpmSettings) -> Result<Value> {
+    let name = format!("{}_warm", p.name);
+    let mut ocp2 = p.ocp.clone();
+    moved(&mut ocp2);
+    let tr = Transcription::new(p.ocp).with_context(|| format!("transcribing {name}"))?;
+    let x0 = tr.initial_point(&p.guess).with_context(|| format!("guess for {name}"))?;
+    let cold = IpmSolver::new(ipm.clone()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    let tr2 = Transcription::new(ocp2).with_context(|| format!("transcribing {name}"))?;
+    let start = cold.warm_start();
+    // The interior point only: its warm start is the one the MPC uses. (The SQP from this
+    // point does not converge on Ch. 6 within its 200 iterations: its QPs take the interior
+    // point's multipliers as the start of their Hessian and elastic weights; see
+    // docs/ocp-solvers.md.)
+    let ipm_solver = IpmSolver::new(ipm.clone());
+    let ours = json!({ "ipm": run_ours(&tr2, &start, repeats, &|t, w| ipm_solver.solve(t, w), &name, "ipm")? });
+    let mut v = describe(kind, &name, &tr2, &start, ours);
+    v["lam_g0"] = json!(start.lambda);
+    v["lam_x0"] = json!(start.z_bounds);
+    Ok(v)
+}
+
+fn solve_both<M: OcpModel>(tr: &Transcription<M>, start: &WarmStart, repeats: usize, sqp: &SqpSettings, ipm: &IpmSettings, name: &str) -> Result<Value> {
     let sqp_solver = SqpSolver::new(sqp.clone());
     let ipm_solver = IpmSolver::new(ipm.clone());
-    let ours_sqp = run_ours(&tr, &x0, repeats, &|t, w| sqp_solver.solve(t, w), &name, "sqp")?;
-    let ours_ipm = run_ours(&tr, &x0, repeats, &|t, w| ipm_solver.solve(t, w), &name, "ipm")?;
+    let ours_sqp = run_ours(tr, start, repeats, &|t, w| sqp_solver.solve(t, w), name, "sqp")?;
+    let ours_ipm = run_ours(tr, start, repeats, &|t, w| ipm_solver.solve(t, w), name, "ipm")?;
+    Ok(json!({ "sqp": ours_sqp, "ipm": ours_ipm }))
+}
+
+/// The JSON spec of a transcribed NLP from which the Python side rebuilds it in CasADi.
+fn describe<M: OcpModel + Serialize>(kind: &str, name: &str, tr: &Transcription<M>, start: &WarmStart, ours: Value) -> Value {
     let (mut lo, mut hi) = (vec![0.0; tr.m()], vec![0.0; tr.m()]);
     tr.con_bounds(&mut lo, &mut hi);
     let (mut xl, mut xh) = (vec![0.0; tr.n()], vec![0.0; tr.n()]);
@@ -77,7 +116,7 @@ fn spec<M: OcpModel + Serialize>(kind: &str, p: Problem<M>, repeats: usize, sqp:
         })
         .collect();
     let fin = |v: &[f64]| v.iter().map(|x| if x.is_finite() { json!(x) } else if *x > 0.0 { json!("inf") } else { json!("-inf") }).collect::<Vec<_>>();
-    Ok(json!({
+    json!({
         "name": name,
         "kind": kind,
         "model": ocp.model,
@@ -89,9 +128,9 @@ fn spec<M: OcpModel + Serialize>(kind: &str, p: Problem<M>, repeats: usize, sqp:
         "x_hi": fin(&xh),
         "c_lo": fin(&lo),
         "c_hi": fin(&hi),
-        "x0": x0,
-        "ours": { "sqp": ours_sqp, "ipm": ours_ipm },
-    }))
+        "x0": start.x,
+        "ours": ours,
+    })
 }
 
 fn renamed<M>(mut p: Problem<M>, name: &str) -> Problem<M> {
@@ -130,6 +169,18 @@ fn main() -> Result<()> {
         spec("constant_speed", catalog::ch5_three_region(2, 5), repeats, &settings, &ipm)?,
         spec("variable_speed", catalog::ch6_four_region(1, 8), repeats, &settings, &ipm)?,
     ];
+    // The re-solves of the benchmark (`benches/ocp.rs`): Ch. 6 after 0.3 m lateral, 1 deg and
+    // +0.2 m/s; Ch. 5 after 0.2 m lateral and 0.5 deg.
+    let mut specs = specs;
+    specs.push(warm_spec("constant_speed", catalog::ch5_three_region(2, 5), |o| {
+        o.initial_state[1] = Some(0.2);
+        o.initial_state[2] = Some(0.5f64.to_radians());
+    }, repeats, &ipm)?);
+    specs.push(warm_spec("variable_speed", catalog::ch6_four_region(1, 8), |o| {
+        o.initial_state[1] = Some(0.3);
+        o.initial_state[2] = Some(1f64.to_radians());
+        o.initial_state[3] = Some(15.2);
+    }, repeats, &ipm)?);
     for (i, s) in specs.iter().enumerate() {
         let path = out.join(format!("{i:02}_{}.json", s["name"].as_str().unwrap_or("problem")));
         std::fs::write(&path, serde_json::to_string(s)?)?;

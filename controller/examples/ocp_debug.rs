@@ -65,7 +65,11 @@ fn main() {
             let ipm = std::env::var("AGV_NLP").as_deref() == Ok("ipm");
             let solve = |tr: &Transcription<_>, w: &WarmStart, verbose: bool| {
                 if ipm {
-                    IpmSolver::new(IpmSettings { verbose, ..IpmSettings::default() }).solve(tr, w)
+                    // AGV_IPM_PUSHW, AGV_IPM_MUW override bound_push_warm and mu_init_warm.
+                    let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+                    let d = IpmSettings::default();
+                    let s = IpmSettings { verbose, bound_push_warm: env("AGV_IPM_PUSHW", d.bound_push_warm), mu_init_warm: env("AGV_IPM_MUW", d.mu_init_warm), ..d };
+                    IpmSolver::new(s).solve(tr, w)
                 } else {
                     SqpSolver::new(SqpSettings { verbose, ..settings.clone() }).solve(tr, w)
                 }
