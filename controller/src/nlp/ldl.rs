@@ -298,4 +298,70 @@ mod tests {
             assert!((x2[r] - 0.5 * x[r]).abs() < 1e-9 * (1.0 + x[r].abs()));
         }
     }
+
+    /// Random sparse quasi-definite matrices [H J^T; J -D] (H positive definite, D > 0, so
+    /// every symmetric ordering factorises without pivoting): the inertia is exactly (nh, m)
+    /// and the solve matches the residual of a dense check, on refactorisation too.
+    #[test]
+    fn random_quasi_definite_matrices_solve_to_round_off() {
+        let mut seed: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for &(nh, m) in &[(30usize, 12usize), (80, 40), (150, 90)] {
+            let n = nh + m;
+            for round in 0..2 {
+                let mut dense = vec![vec![0.0; n]; n];
+                for i in 0..nh {
+                    dense[i][i] = 1.0 + 4.0 * rnd();
+                    for j in 0..i {
+                        if rnd() < 0.05 {
+                            let v = rnd() - 0.5;
+                            dense[i][j] = v;
+                            dense[j][i] = v;
+                            dense[i][i] += v.abs();
+                            dense[j][j] += v.abs();
+                        }
+                    }
+                }
+                for r in 0..m {
+                    let i = nh + r;
+                    dense[i][i] = -(1e-3 + rnd());
+                    for j in 0..nh {
+                        if rnd() < 0.08 || j == r % nh {
+                            let v = 2.0 * rnd() - 1.0;
+                            dense[i][j] = v;
+                            dense[j][i] = v;
+                        }
+                    }
+                }
+                let (mut colptr, mut rowval, mut vals) = (vec![0], vec![], vec![]);
+                for c in 0..n {
+                    for r in 0..=c {
+                        if dense[r][c] != 0.0 || r == c {
+                            rowval.push(r);
+                            vals.push(dense[r][c]);
+                        }
+                    }
+                    colptr.push(rowval.len());
+                }
+                let mut ldl = Ldl::new(n, &colptr, &rowval).expect("analysis");
+                for scale in [1.0, 3.0] {
+                    let v: Vec<f64> = vals.iter().map(|x| x * scale).collect();
+                    let inertia = ldl.factor(&v).expect("factor");
+                    assert_eq!(inertia, Inertia { pos: nh, neg: m, zero: 0 }, "n = {n}, round {round}");
+                    let b: Vec<f64> = (0..n).map(|_| rnd() - 0.5).collect();
+                    let mut x = b.clone();
+                    ldl.solve(&mut x);
+                    let res = (0..n)
+                        .map(|r| ((0..n).map(|c| scale * dense[r][c] * x[c]).sum::<f64>() - b[r]).abs())
+                        .fold(0.0, f64::max);
+                    assert!(res < 1e-10, "n = {n}: residual {res:e}");
+                }
+            }
+        }
+    }
 }
