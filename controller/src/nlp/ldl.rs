@@ -248,6 +248,21 @@ impl Ldl {
 mod tests {
     use super::*;
 
+    /// The upper triangle of a dense symmetric matrix in CSC (every diagonal entry kept).
+    fn upper_csc(dense: &[Vec<f64>]) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let (mut colptr, mut rowval, mut vals) = (vec![0], vec![], vec![]);
+        for c in 0..dense.len() {
+            for r in 0..=c {
+                if dense[r][c] != 0.0 || r == c {
+                    rowval.push(r);
+                    vals.push(dense[r][c]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        (colptr, rowval, vals)
+    }
+
     /// A small indefinite KKT-like matrix: factor, check the inertia, solve, check the residual.
     #[test]
     fn factors_and_solves_an_indefinite_kkt_matrix() {
@@ -269,16 +284,7 @@ mod tests {
             }
             dense[4 + r][4 + r] = [-0.5, -1e-3][r]; // an inequality's barrier term, a small delta_c
         }
-        let (mut colptr, mut rowval, mut vals) = (vec![0], vec![], vec![]);
-        for c in 0..n {
-            for r in 0..=c {
-                if dense[r][c] != 0.0 || r == c {
-                    rowval.push(r);
-                    vals.push(dense[r][c]);
-                }
-            }
-            colptr.push(rowval.len());
-        }
+        let (colptr, rowval, vals) = upper_csc(&dense);
         let mut ldl = Ldl::new(n, &colptr, &rowval).expect("analysis");
         let inertia = ldl.factor(&vals).expect("factor");
         assert_eq!(inertia, Inertia { pos: 4, neg: 2, zero: 0 });
@@ -338,16 +344,7 @@ mod tests {
                         }
                     }
                 }
-                let (mut colptr, mut rowval, mut vals) = (vec![0], vec![], vec![]);
-                for c in 0..n {
-                    for r in 0..=c {
-                        if dense[r][c] != 0.0 || r == c {
-                            rowval.push(r);
-                            vals.push(dense[r][c]);
-                        }
-                    }
-                    colptr.push(rowval.len());
-                }
+                let (colptr, rowval, vals) = upper_csc(&dense);
                 let mut ldl = Ldl::new(n, &colptr, &rowval).expect("analysis");
                 for scale in [1.0, 3.0] {
                     let v: Vec<f64> = vals.iter().map(|x| x * scale).collect();

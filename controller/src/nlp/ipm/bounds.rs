@@ -48,6 +48,45 @@ impl Side {
     pub fn gap_hi(&self, j: usize, v: f64) -> f64 {
         self.hi[j] - v
     }
+    /// Sum of gap * z over the bounded sides, for the values `v` and signed multipliers `w`
+    /// (w < 0 acts on a lower bound, w > 0 on an upper one), and the number of sides.
+    pub fn complementarity_sum(&self, v: &[f64], w: impl Fn(usize) -> f64) -> (f64, usize) {
+        let (mut sum, mut count) = (0.0, 0);
+        for j in 0..v.len() {
+            if self.has_lo[j] {
+                sum += self.gap_lo(j, v[j]) * (-w(j)).max(0.0);
+                count += 1;
+            }
+            if self.has_hi[j] {
+                sum += self.gap_hi(j, v[j]) * w(j).max(0.0);
+                count += 1;
+            }
+        }
+        (sum, count)
+    }
+    /// The multipliers of the bounded sides from signed `w`, each raised to at least
+    /// `mu0 / gap` (so gap * z >= mu0: centred for mu0 where the bound is inactive).
+    pub fn centred_multipliers(&self, v: &[f64], w: impl Fn(usize) -> f64, mu0: f64, z_lo: &mut [f64], z_hi: &mut [f64]) {
+        for j in 0..v.len() {
+            if self.has_lo[j] {
+                z_lo[j] = (-w(j)).max(mu0 / self.gap_lo(j, v[j]));
+            }
+            if self.has_hi[j] {
+                z_hi[j] = w(j).max(mu0 / self.gap_hi(j, v[j]));
+            }
+        }
+    }
+    /// Every bounded side's multiplier set to `value`.
+    pub fn fill_multipliers(&self, value: f64, z_lo: &mut [f64], z_hi: &mut [f64]) {
+        for j in 0..self.lo.len() {
+            if self.has_lo[j] {
+                z_lo[j] = value;
+            }
+            if self.has_hi[j] {
+                z_hi[j] = value;
+            }
+        }
+    }
     /// g plus the derivative of the barrier terms -mu ln(v - lo) - mu ln(hi - v) with
     /// respect to v (added term by term, so the rounding is that of the inline sums).
     pub fn add_barrier_grad(&self, j: usize, v: f64, mu: f64, mut g: f64) -> f64 {

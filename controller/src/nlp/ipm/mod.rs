@@ -126,62 +126,15 @@ impl IpmSolver {
                 lam[i] = if warm.lambda[i].is_finite() && kind[i] != RowKind::Free { warm.lambda[i] } else { 0.0 };
             }
             let zw = |j: usize| warm.z_bounds.get(j).copied().filter(|v| v.is_finite()).unwrap_or(0.0);
-            let (mut sum, mut count) = (0.0, 0usize);
-            for j in 0..n {
-                if xb.has_lo[j] {
-                    sum += xb.gap_lo(j, x[j]) * (-zw(j)).max(0.0);
-                    count += 1;
-                }
-                if xb.has_hi[j] {
-                    sum += xb.gap_hi(j, x[j]) * zw(j).max(0.0);
-                    count += 1;
-                }
-            }
-            for i in 0..m {
-                if sb.has_lo[i] {
-                    sum += sb.gap_lo(i, s[i]) * (-lam[i]).max(0.0);
-                    count += 1;
-                }
-                if sb.has_hi[i] {
-                    sum += sb.gap_hi(i, s[i]) * lam[i].max(0.0);
-                    count += 1;
-                }
-            }
-            mu0 = if count > 0 { sum / count as f64 } else { st.mu_init_warm };
+            let (sx, nx) = xb.complementarity_sum(&x, zw);
+            let (ss, ns) = sb.complementarity_sum(&s, |i| lam[i]);
+            mu0 = if nx + ns > 0 { (sx + ss) / (nx + ns) as f64 } else { st.mu_init_warm };
             mu0 = mu0.clamp(st.mu_warm_min, st.mu_init_warm);
-            for j in 0..n {
-                if xb.has_lo[j] {
-                    zl[j] = (-zw(j)).max(mu0 / xb.gap_lo(j, x[j]));
-                }
-                if xb.has_hi[j] {
-                    zu[j] = zw(j).max(mu0 / xb.gap_hi(j, x[j]));
-                }
-            }
-            for i in 0..m {
-                if sb.has_lo[i] {
-                    vl[i] = (-lam[i]).max(mu0 / sb.gap_lo(i, s[i]));
-                }
-                if sb.has_hi[i] {
-                    vu[i] = lam[i].max(mu0 / sb.gap_hi(i, s[i]));
-                }
-            }
+            xb.centred_multipliers(&x, zw, mu0, &mut zl, &mut zu);
+            sb.centred_multipliers(&s, |i| lam[i], mu0, &mut vl, &mut vu);
         } else {
-            for j in 0..n {
-                if xb.has_lo[j] {
-                    zl[j] = 1.0;
-                }
-                if xb.has_hi[j] {
-                    zu[j] = 1.0;
-                }
-            }
-            for i in 0..m {
-                if sb.has_lo[i] {
-                    vl[i] = 1.0;
-                }
-                if sb.has_hi[i] {
-                    vu[i] = 1.0;
-                }
-            }
+            xb.fill_multipliers(1.0, &mut zl, &mut zu);
+            sb.fill_multipliers(1.0, &mut vl, &mut vu);
         }
         let mut p = Point { x: std::mem::take(&mut x), s, lam, zl, zu, vl, vu };
         let nf = kkt.nf;
