@@ -401,5 +401,7 @@ macro_rules! dual_ops {
 }
 pub(crate) use dual_ops;
 
+#[cfg(any(test, feature = "num-dual-reference"))]
+mod num_dual_ref;
 #[cfg(test)]
 mod tests;

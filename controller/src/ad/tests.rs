@@ -4,61 +4,8 @@
 use super::{Dual, Dual2, Scalar};
 use crate::ocp::catalog;
 use crate::ocp::OcpModel;
-use num_dual::{Derivative, Dual2SVec64, DualNum};
+use num_dual::{Derivative, Dual2SVec64};
 
-/// num-dual as a `Scalar`, for the comparison only.
-impl<const N: usize> Scalar for Dual2SVec64<N> {
-    fn re(&self) -> f64 {
-        self.re
-    }
-    fn recip(&self) -> Self {
-        DualNum::recip(self)
-    }
-    fn powi(&self, n: i32) -> Self {
-        DualNum::powi(self, n)
-    }
-    fn sqrt(&self) -> Self {
-        DualNum::sqrt(self)
-    }
-    fn exp(&self) -> Self {
-        DualNum::exp(self)
-    }
-    fn ln(&self) -> Self {
-        DualNum::ln(self)
-    }
-    fn sin(&self) -> Self {
-        DualNum::sin(self)
-    }
-    fn cos(&self) -> Self {
-        DualNum::cos(self)
-    }
-    fn sin_cos(&self) -> (Self, Self) {
-        DualNum::sin_cos(self)
-    }
-    fn tan(&self) -> Self {
-        DualNum::tan(self)
-    }
-    fn atan(&self) -> Self {
-        DualNum::atan(self)
-    }
-    fn atan2(&self, x: Self) -> Self {
-        DualNum::atan2(self, x)
-    }
-    fn tanh(&self) -> Self {
-        DualNum::tanh(self)
-    }
-    fn abs(&self) -> Self {
-        num_traits_abs(self)
-    }
-}
-
-fn num_traits_abs<const N: usize>(x: &Dual2SVec64<N>) -> Dual2SVec64<N> {
-    if x.re >= 0.0 {
-        *x
-    } else {
-        -*x
-    }
-}
 
 const N: usize = 3;
 type D2 = Dual2<N, 6>;
