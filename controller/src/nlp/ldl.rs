@@ -310,13 +310,9 @@ mod tests {
     /// and the solve matches the residual of a dense check, on refactorisation too.
     #[test]
     fn random_quasi_definite_matrices_solve_to_round_off() {
-        let mut seed: u64 = 0x2545_F491_4F6C_DD1D;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(849);
+        let mut rnd = move || -> f64 { rng.random_range(0.0..1.0) };
         for &(nh, m) in &[(30usize, 12usize), (80, 40), (150, 90)] {
             let n = nh + m;
             for round in 0..2 {

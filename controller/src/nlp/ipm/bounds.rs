@@ -76,6 +76,24 @@ impl Side {
             }
         }
     }
+    /// Over the bounded sides: the largest |gap * z - mu|, the sum of |z| and the number of
+    /// sides (the complementarity part of the KKT error and of its scaling s_c).
+    pub fn complementarity_error(&self, v: &[f64], z_lo: &[f64], z_hi: &[f64], mu: f64) -> (f64, f64, usize) {
+        let (mut err, mut z1, mut count) = (0.0f64, 0.0f64, 0usize);
+        for j in 0..v.len() {
+            if self.has_lo[j] {
+                err = err.max((self.gap_lo(j, v[j]) * z_lo[j] - mu).abs());
+                z1 += z_lo[j].abs();
+                count += 1;
+            }
+            if self.has_hi[j] {
+                err = err.max((self.gap_hi(j, v[j]) * z_hi[j] - mu).abs());
+                z1 += z_hi[j].abs();
+                count += 1;
+            }
+        }
+        (err, z1, count)
+    }
     /// Every bounded side's multiplier set to `value`.
     pub fn fill_multipliers(&self, value: f64, z_lo: &mut [f64], z_hi: &mut [f64]) {
         for j in 0..self.lo.len() {

@@ -610,25 +610,16 @@ fn residuals(
 ) -> (Residuals, f64) {
     let (n, m) = (p.x.len(), c.len());
     let mut stat = 0.0f64;
-    let mut compl = 0.0f64;
     let mut feas = 0.0f64;
-    let (mut z1, mut nz) = (0.0f64, 0usize);
     for j in 0..n {
-        if fixed[j] {
-            continue;
-        }
-        stat = stat.max((grad[j] + jt_lam[j] - p.zl[j] + p.zu[j]).abs());
-        if xb.has_lo[j] {
-            compl = compl.max((xb.gap_lo(j, p.x[j]) * p.zl[j] - mu).abs());
-            z1 += p.zl[j].abs();
-            nz += 1;
-        }
-        if xb.has_hi[j] {
-            compl = compl.max((xb.gap_hi(j, p.x[j]) * p.zu[j] - mu).abs());
-            z1 += p.zu[j].abs();
-            nz += 1;
+        if !fixed[j] {
+            stat = stat.max((grad[j] + jt_lam[j] - p.zl[j] + p.zu[j]).abs());
         }
     }
+    // Fixed variables have no bounded side in `xb`; slacks only on inequality rows in `sb`.
+    let (cx, zx, nzx) = xb.complementarity_error(&p.x, &p.zl, &p.zu, mu);
+    let (cs, zs, nzs) = sb.complementarity_error(&p.s, &p.vl, &p.vu, mu);
+    let (compl, z1, nz) = (cx.max(cs), zx + zs, nzx + nzs);
     let mut l1 = 0.0f64;
     for i in 0..m {
         match kind[i] {
@@ -638,16 +629,6 @@ fn residuals(
                 let v = (sb.lo[i] - c[i]).max(c[i] - sb.hi[i]).max(0.0);
                 feas = feas.max(v.max((c[i] - p.s[i]).abs()));
                 stat = stat.max((-p.lam[i] - p.vl[i] + p.vu[i]).abs());
-                if sb.has_lo[i] {
-                    compl = compl.max((sb.gap_lo(i, p.s[i]) * p.vl[i] - mu).abs());
-                    z1 += p.vl[i].abs();
-                    nz += 1;
-                }
-                if sb.has_hi[i] {
-                    compl = compl.max((sb.gap_hi(i, p.s[i]) * p.vu[i] - mu).abs());
-                    z1 += p.vu[i].abs();
-                    nz += 1;
-                }
             }
             RowKind::Free => {}
         }
