@@ -55,13 +55,20 @@ def axle_force(kind, t, fz, alpha):
     return pacejka(t, half, alpha) * 2
 
 
+def aero_transfer(veh, U):  # the drag's pitch couple h_CG F_aero / L (VehicleParams::aero_transfer)
+    if not veh.get("aero_load_transfer", False):
+        return 0.0
+    p = veh["params"]
+    return U * U * (0.5 * p["air_density"] * p["drag_area"] * p["h_cg"] / (p["lf"] + p["lr"]))
+
+
 def axle_forces(veh, U, V, r, delta, ax):
     p = veh["params"]
     af = ca.atan((V + r * p["lf"]) / U) - delta  # (2.39)
     ar = ca.atan((V - r * p["lr"]) / U)  # (2.40)
     fzf, fzr = fz0s(p)
     if veh["load_transfer"]:
-        d = (ax - V * r) * p["k_zx"]  # (2.47)-(2.48)
+        d = (ax - V * r) * p["k_zx"] + aero_transfer(veh, U)  # (2.47)-(2.48)
         fzf = fzf - d
         fzr = fzr + d
     return axle_force(veh["tire"], p["tire"], fzf, af), axle_force(veh["tire"], p["tire"], fzr, ar)
@@ -90,7 +97,7 @@ def rear_loads(veh, x):  # (6.22)-(6.26)
     p = veh["params"]
     U, V, r, delta, ax = x[3], x[4], x[5], x[6], x[7]
     fyf, fyr = axle_forces(veh, U, V, r, delta, ax)
-    dfx = (ax - V * r) * p["k_zx"]
+    dfx = (ax - V * r) * p["k_zx"] + (aero_transfer(veh, U) if veh["load_transfer"] else 0.0)
     dfy = (fyf + fyr) * (p["k_zyr"] / p["mass"])
     base = (dfx + fz0s(p)[1]) * 0.5
     return base - dfy, base + dfy

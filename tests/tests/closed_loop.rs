@@ -1,7 +1,8 @@
 //! The constant-speed NLMPC in closed loop with the plant FMU (issue 6), the CI-sized
-//! subset of Chapter 5: test case 1 at 15 and 20 m/s (at 20 m/s also with the interior-point
-//! solver), test case 2 and test case 3 (the full
-//! list with 10, 25 and 30 m/s and the Table 5.4 weight sets: scripts/ch5-cases.sh). The per-solve
+//! subset of Chapter 5: test case 1 at 15, 20 and 25 m/s (at 20 m/s also with the
+//! interior-point solver) and its collision at 30 m/s with 100 m, test case 2 and test case 3
+//! (the full list with 10 m/s, 30 m/s with 140 m and the Table 5.4 weight sets:
+//! scripts/ch5-cases.sh). The per-solve
 //! wall-time budget is lifted here so that the runs are deterministic on a loaded machine
 //! (the fail-safe on over-budget solves is exercised in the CLI runs).
 
@@ -78,6 +79,25 @@ fn test_case_1_at_20_m_per_s_succeeds_and_writes_its_results() {
 #[test]
 fn test_case_1_at_15_m_per_s_succeeds() {
     check_success("ch5-tc1", 15.0, 100.0);
+}
+
+#[test]
+fn test_case_1_at_25_m_per_s_succeeds() {
+    check_run(config("ch5-tc1", 25.0, 100.0), false);
+}
+
+/// Sec. 5.3.1: at 30 m/s the 100 m LIDAR sees the second obstacle too late and the truck
+/// cannot turn sharply enough at delta_max(30 m/s): it hits the second obstacle.
+#[test]
+fn test_case_1_at_30_m_per_s_with_100_m_hits_the_second_obstacle() {
+    let cfg = config("ch5-tc1", 30.0, 100.0);
+    let res = closed_loop::run(&plant_fmu(), &cfg).unwrap();
+    let s = &res.summary;
+    println!("ch5-tc1 at 30 m/s, R 100 m: {:?} ({}), min clearance {:.2} m, min Fz {:.0} N", s.outcome, s.ended_by, s.min_clearance, s.min_tire_load);
+    assert_eq!(s.outcome, Outcome::Collision, "{s:?}");
+    let last = res.samples.last().unwrap();
+    assert!(last.out.y > 200.0 && last.out.y < 245.0, "the collision is at the second obstacle (y = 220-240 m): y = {}", last.out.y);
+    assert!(s.max_abs_steering_deg <= cfg.mpc.delta_max.to_degrees() + 1e-9 && s.min_tire_load > 0.0);
 }
 
 /// Test case 2 (Sec. 5.3.2): the 50-obstacle field at 20 m/s, cost (5.12).

@@ -48,6 +48,18 @@ pub struct RunArgs {
     /// solves and the previous plan has become unsafe; 0 turns it off [default: 0].
     #[arg(long)]
     pub least_violation_max: Option<f64>,
+    /// Smaller safety margins [m] to plan with, in order, when no OCP is feasible with the
+    /// scenario's l_SM; "" turns the fall-back off [default: 1.5].
+    #[arg(long, value_name = "M1,M2,...")]
+    pub fallback_margins: Option<String>,
+    /// Half-width of the terminal box (5.21) the OCPs plan into [m], inside the acceptance
+    /// box sigma = 5 m [default: 2.5].
+    #[arg(long)]
+    pub target_box: Option<f64>,
+    /// Predict with the thesis's axle loads (2.47)-(2.48) only, without the drag's load
+    /// transfer.
+    #[arg(long)]
+    pub no_drag_load_transfer: bool,
     /// NLP solver of the OCPs.
     #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Sqp)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
@@ -90,6 +102,16 @@ pub fn run(args: RunArgs) -> Result<()> {
         anyhow::ensure!(v >= 0.0 && v.is_finite(), "--least-violation-max must be a non-negative number of metres");
         cfg.mpc.least_violation_max = v;
     }
+    if let Some(m) = &args.fallback_margins {
+        let v: Vec<f64> = m.split(',').map(str::trim).filter(|x| !x.is_empty()).map(str::parse::<f64>).collect::<Result<_, _>>().with_context(|| format!("--fallback-margins {m}: expected metres separated by commas"))?;
+        anyhow::ensure!(v.iter().all(|x| x.is_finite() && *x >= 0.0), "--fallback-margins {m}: expected non-negative metres");
+        cfg.mpc.reduced_margins = v;
+    }
+    if let Some(b) = args.target_box {
+        anyhow::ensure!(b > 0.0 && b.is_finite(), "--target-box must be a positive number of metres");
+        cfg.mpc.sigma_plan = b;
+    }
+    cfg.mpc.drag_load_transfer = !args.no_drag_load_transfer;
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range)));
     log::info!("running {} at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s", cfg.scenario.name, cfg.speed, cfg.lidar_range, cfg.mpc.horizon_max, cfg.mpc.execution);
     let res = closed_loop::run(&fmu, &cfg)?;

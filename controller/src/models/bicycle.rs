@@ -14,6 +14,7 @@ fn axle_forces<S: Scalar>(
     p: &VehicleParams,
     tire: LateralTire,
     load_transfer: bool,
+    aero_transfer: bool,
     u: S,
     v: S,
     r: S,
@@ -26,7 +27,10 @@ fn axle_forces<S: Scalar>(
     // Axle loads: static (2.43)-(2.44) or with longitudinal load transfer (2.47)-(2.48).
     let (mut fzf, mut fzr) = (c::<S>(p.fz_f0()), c::<S>(p.fz_r0()));
     if load_transfer {
-        let dfz = (ax - v * r) * p.k_zx;
+        let mut dfz = (ax - v * r) * p.k_zx;
+        if aero_transfer {
+            dfz += p.aero_transfer(u);
+        }
         fzf -= dfz;
         fzr += dfz;
     }
@@ -46,6 +50,11 @@ pub struct ConstantSpeed2Dof {
     pub tire: LateralTire,
     /// Longitudinal load transfer in the axle loads (2.47)-(2.48) (with U' = 0).
     pub load_transfer: bool,
+    /// With `load_transfer`, also the drag's load transfer [`VehicleParams::aero_transfer`]
+    /// (not in the thesis's model; on by default: without it the model over-predicts the
+    /// plant's yaw rate by 7-19 % at 20-30 m/s).
+    #[serde(default)]
+    pub aero_load_transfer: bool,
 }
 
 impl ConstantSpeed2Dof {
@@ -54,7 +63,7 @@ impl ConstantSpeed2Dof {
 
     /// The thesis's MPC model: Pacejka tire with load transfer (Sec. 5.2.1).
     pub fn new(u0: f64) -> Self {
-        Self { params: VehicleParams::default(), u0, tire: LateralTire::Pacejka, load_transfer: true }
+        Self { params: VehicleParams::default(), u0, tire: LateralTire::Pacejka, load_transfer: true, aero_load_transfer: true }
     }
 
     /// xi' = f_2DoF(xi) + B_2DoF zeta, eq. (5.9) with (2.29)-(2.33).
@@ -62,7 +71,7 @@ impl ConstantSpeed2Dof {
         let p = &self.params;
         let (psi, v, r, delta) = (x[2], x[3], x[4], x[5]);
         let u0 = c::<S>(self.u0);
-        let f = axle_forces(p, self.tire, self.load_transfer, u0, v, r, delta, c(0.0));
+        let f = axle_forces(p, self.tire, self.load_transfer, self.aero_load_transfer, u0, v, r, delta, c(0.0));
         let (s, co) = psi.sin_cos();
         let lat = v + r * p.lf;
         dx[0] = co * self.u0 - lat * s; // (2.31)
@@ -81,11 +90,16 @@ pub struct VariableSpeed3Dof {
     pub params: VehicleParams,
     pub tire: LateralTire,
     pub load_transfer: bool,
+    /// The drag's load transfer in the axle and wheel loads, as in [`ConstantSpeed2Dof`]. Off
+    /// by default: the Ch. 6 problems and their cross-check keep the thesis's (6.24) until
+    /// the variable-speed study is re-measured with it.
+    #[serde(default)]
+    pub aero_load_transfer: bool,
 }
 
 impl Default for VariableSpeed3Dof {
     fn default() -> Self {
-        Self { params: VehicleParams::default(), tire: LateralTire::Pacejka, load_transfer: true }
+        Self { params: VehicleParams::default(), tire: LateralTire::Pacejka, load_transfer: true, aero_load_transfer: false }
     }
 }
 
@@ -122,7 +136,7 @@ impl VariableSpeed3Dof {
 
     fn forces<S: Scalar>(&self, x: &[S]) -> AxleForces<S> {
         let (uu, v, r, delta, ax) = (x[3], x[4], x[5], x[6], x[7]);
-        axle_forces(&self.params, self.tire, self.load_transfer, uu, v, r, delta, ax)
+        axle_forces(&self.params, self.tire, self.load_transfer, self.aero_load_transfer, uu, v, r, delta, ax)
     }
 
     fn dynamics_from<S: Scalar>(&self, x: &[S], u: &[S], f: &AxleForces<S>, dx: &mut [S]) {
@@ -143,7 +157,10 @@ impl VariableSpeed3Dof {
     fn rear_loads_from<S: Scalar>(&self, x: &[S], f: &AxleForces<S>) -> RearLoads<S> {
         let p = &self.params;
         let (v, r, ax) = (x[4], x[5], x[7]);
-        let dfx = (ax - v * r) * p.k_zx;
+        let mut dfx = (ax - v * r) * p.k_zx;
+        if self.load_transfer && self.aero_load_transfer {
+            dfx += p.aero_transfer(x[3]);
+        }
         let dfy = (f.fyf + f.fyr) * (p.k_zyr / p.mass);
         let base = (dfx + p.fz_r0()) * 0.5;
         RearLoads { rl: base - dfy, rr: base + dfy }

@@ -23,6 +23,14 @@ pub struct VehicleParams {
     pub g: f64,
     /// Longitudinal load-transfer coefficient K_zx [N/(m/s^2)] (Fig. 6.3 / Table 6.1: 806).
     pub k_zx: f64,
+    /// Drag area C_d A [m^2]: C_d 0.7 times the 3.6 m^2 frontal area of a HMMWV (2.16 m wide,
+    /// 1.83 m high), the plant's value; the thesis gives none. Only the aerodynamic load
+    /// transfer of the axle loads uses it ([`Self::aero_transfer`]).
+    #[serde(default = "default_drag_area")]
+    pub drag_area: f64,
+    /// Air density [kg/m^3] (ISA sea level).
+    #[serde(default = "default_air_density")]
+    pub air_density: f64,
     /// Front lateral load-transfer coefficient K_zyf [N/(m/s^2)] (Fig. 6.4 / Table 6.1: 675).
     pub k_zyf: f64,
     /// Rear lateral load-transfer coefficient K_zyr [N/(m/s^2)] (Fig. 6.4 / Table 6.1: 1076).
@@ -47,6 +55,8 @@ impl Default for VehicleParams {
             h_cg: 0.99,
             g: 9.81,
             k_zx: 806.0,
+            drag_area: default_drag_area(),
+            air_density: default_air_density(),
             k_zyf: 675.0,
             k_zyr: 1076.0,
             ax_max_poly: [-1.28e-4, 8.59e-3, -0.2257, 3.0828],
@@ -56,7 +66,24 @@ impl Default for VehicleParams {
     }
 }
 
+fn default_drag_area() -> f64 {
+    2.52
+}
+fn default_air_density() -> f64 {
+    1.225
+}
+
 impl VehicleParams {
+    /// Load the drag moves from the front to the rear axle at speed `u` [N]:
+    /// h_CG (rho C_d A U^2 / 2) / L. At constant speed the drive force at the ground balances
+    /// the drag at (about) the CoG height, a pitch couple that eq. (2.45), written for
+    /// M_t (U' - V omega_z) alone, leaves out (the thesis's Fig. 6.3 shows it as the drift off
+    /// the K_zx line at speed). 417 N at 30 m/s, about 3 % of the front axle load: enough to
+    /// move the yaw gain of this nearly neutral-steer truck by 10 % (measured against the
+    /// plant: `cargo run --release -p controller --example plant_steady`).
+    pub fn aero_transfer<S: crate::models::Scalar>(&self, u: S) -> S {
+        u * u * (0.5 * self.air_density * self.drag_area * self.h_cg / self.wheelbase())
+    }
     /// Wheelbase L_f + L_r [m].
     pub fn wheelbase(&self) -> f64 {
         self.lf + self.lr

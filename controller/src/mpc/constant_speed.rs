@@ -36,6 +36,11 @@ pub struct Settings {
     pub w_dt: f64,
     /// Half-width of the terminal box (5.21) [m].
     pub sigma: f64,
+    /// Half-width of the terminal box (5.21) the OCP plans into [m], inside the acceptance
+    /// box `sigma`: the margin between the two absorbs the plant's deviation from the plan on
+    /// the final approach, as l_SM does at the obstacles (with the plan's end on the edge of
+    /// the acceptance box itself, the truck passed 2 m outside it at 25 m/s). Default sigma / 2.
+    pub sigma_plan: f64,
     /// LGR points per phase (5: Ch. 5 test case 1 at 20 m/s runs about 14x faster than
     /// real time on 2 cores, against 8x with 6 points).
     pub degree: usize,
@@ -59,6 +64,18 @@ pub struct Settings {
     /// it turned test case 3 from success into a collision. Kept for the robustness studies
     /// (`agv run --least-violation-max`).
     pub least_violation_max: f64,
+    /// Smaller safety margins [m] to plan with, in order, when no OCP of either partition is
+    /// feasible with the scenario's l_SM: the margin is a buffer for the plant's deviation
+    /// from the prediction, and a plan that re-optimises from the measured state inside a
+    /// thinner buffer beats replaying the previous plan open loop (which is what let the
+    /// truck drift into the obstacles it had planned around). Default [1.5] (half of
+    /// l_SM = 3 m, still above the half-width 1.08 m of the collision check); empty turns it
+    /// off. Such a step counts as a fail-safe step and says why.
+    pub reduced_margins: Vec<f64>,
+    /// The drag's load transfer in the prediction model's axle loads
+    /// ([`crate::models::VehicleParams::aero_transfer`]; default on, off is the thesis's
+    /// model (2.47)-(2.48) exactly).
+    pub drag_load_transfer: bool,
 }
 
 impl Settings {
@@ -79,12 +96,15 @@ impl Settings {
             w_delta: 0.1,
             w_dt: 1e-4,
             sigma: 5.0,
+            sigma_plan: 2.5,
             degree: 5,
             sqp: SqpSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_SQP_VERBOSE").is_some(), ..SqpSettings::mpc() },
             ipm: IpmSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_IPM_VERBOSE").is_some(), ..IpmSettings::mpc() },
             nlp_solver: NlpSolverKind::Sqp,
             threads: 0,
             least_violation_max: 0.0,
+            reduced_margins: vec![1.5],
+            drag_load_transfer: true,
         }
     }
 }
@@ -137,8 +157,30 @@ impl ConstantSpeedMpc {
             best = b2;
             least.extend(l2);
         }
+        let mut reduced = None;
+        if best.is_none() {
+            for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
+                let thin = perception.with_margin(m);
+                let (mut b, _) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, &mut records);
+                if b.is_none() {
+                    let (sr, g) = thin.repartition(PartitionKind::Polar);
+                    b = self.solve_sequences(t, state, &sr, &g, &mut records).0;
+                }
+                if b.is_some() {
+                    best = b;
+                    reduced = Some(m);
+                    break;
+                }
+            }
+        }
         let plan = match best {
-            Some(s) => StepPlan { t, path: s.path, steering: s.steering, horizon: s.horizon, failsafe: None },
+            Some(s) => StepPlan {
+                t,
+                path: s.path,
+                steering: s.steering,
+                horizon: s.horizon,
+                failsafe: reduced.map(|m| format!("every OCP infeasible with l_SM = {:.2} m: plan with l_SM = {m:.2} m", perception.safety_margin)),
+            },
             None => match self.least_violation(t, state, perception, least) {
                 Some(l) => StepPlan {
                     t,
@@ -247,9 +289,10 @@ impl ConstantSpeedMpc {
         let started = Instant::now();
         let (tx, ty, heading) = self.target;
         let dist = ((tx - st.x).powi(2) + (ty - st.y).powi(2)).sqrt();
-        let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.sigma };
+        let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.sigma_plan.min(s.sigma) };
         let mut model = ConstantSpeedOcp::new(s.speed, target, (st.x, st.y));
         (model.w_psi, model.w_cf, model.w_delta, model.w_dt) = (s.w_psi, s.w_cf, s.w_delta, s.w_dt);
+        model.vehicle.aero_load_transfer = s.drag_load_transfer;
         let inf = f64::INFINITY;
         let (xl, xh) = (vec![-inf, -inf, -inf, -inf, -inf, -s.delta_max], vec![inf, inf, inf, inf, inf, s.delta_max]);
         let x0 = [st.x, st.y, st.psi, st.v, st.r, st.delta.clamp(-s.delta_max, s.delta_max)];

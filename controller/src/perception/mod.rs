@@ -228,6 +228,43 @@ pub fn perceive(field: &ObstacleField, pose: Pose, speed: f64, lidar: &LidarConf
 }
 
 impl Perception {
+    /// The same scan with the safety margin `l_sm` [m] instead (the MPC's fall-back when no
+    /// OCP is feasible with the full margin): the simplified polygon offset again and
+    /// partitioned with the primary method (the other one if that fails), the same terminal
+    /// mode.
+    pub fn with_margin(&self, l_sm: f64) -> Perception {
+        let l_sm = if l_sm.is_finite() { l_sm.max(0.0) } else { 0.0 };
+        let m = margin::apply_margin(&self.simplified, l_sm, self.scan.origin);
+        let primary = match (self.fell_back, self.safe_region.partition) {
+            (false, k) => k,
+            (true, PartitionKind::Convex) => PartitionKind::Polar,
+            (true, PartitionKind::Polar) => PartitionKind::Convex,
+        };
+        let other = match primary {
+            PartitionKind::Convex => PartitionKind::Polar,
+            PartitionKind::Polar => PartitionKind::Convex,
+        };
+        let (safe_region, fell_back) = match partition(&m.polygon, primary, self.pose) {
+            Some(sr) => (sr, false),
+            None => (partition(&m.polygon, other, self.pose).unwrap_or_else(|| SafeRegion::empty(other)), true),
+        };
+        let graph = graph::region_graph(&safe_region, self.pose, &self.terminal_mode);
+        Perception {
+            pose: self.pose,
+            scan: self.scan.clone(),
+            safe_polygon: self.safe_polygon.clone(),
+            simplified: self.simplified.clone(),
+            margin_polygon: m.polygon,
+            start_gap: m.start_gap,
+            tolerance: self.tolerance,
+            safety_margin: l_sm,
+            safe_region,
+            fell_back,
+            graph,
+            terminal_mode: self.terminal_mode.clone(),
+        }
+    }
+
     /// The same margin polygon partitioned with the other method (the fail-safe).
     pub fn repartition(&self, kind: PartitionKind) -> (SafeRegion, RegionGraph) {
         let sr = partition(&self.margin_polygon, kind, self.pose).unwrap_or_else(|| SafeRegion::empty(kind));

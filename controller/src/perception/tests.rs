@@ -486,3 +486,28 @@ fn perception_scan_is_deterministic_and_indexed_correctly() {
         assert!((noisy.ranges[k] - a.ranges[k]).abs() <= 0.1 + 1e-12);
     }
 }
+
+#[test]
+fn perception_with_a_smaller_margin_widens_the_safe_region() {
+    // The MPC's fall-back when no OCP is feasible: the same scan with a thinner margin.
+    let s = crate::scenario::Scenario::load("ch5-tc1").expect("built-in");
+    let pose = Pose::new(12.0, 80.0, 90f64.to_radians());
+    let p = perceive(&s.field(), pose, 25.0, &s.lidar_config(), &s.perception_params());
+    assert_eq!(p.safety_margin, 3.0);
+    let same = p.with_margin(3.0);
+    assert_eq!(same.margin_polygon.area(), p.margin_polygon.area());
+    assert_eq!(same.safe_region.regions.len(), p.safe_region.regions.len());
+    assert_eq!(same.graph.sequences.len(), p.graph.sequences.len());
+    let thin = p.with_margin(1.5);
+    assert_eq!(thin.safety_margin, 1.5);
+    check_properties(&thin, &s.obstacle_polygons(), "margin 1.5 m");
+    assert!(thin.margin_polygon.area().abs() > p.margin_polygon.area().abs() + 10.0, "{} vs {}", thin.margin_polygon.area(), p.margin_polygon.area());
+    assert!(!thin.graph.sequences.is_empty() && thin.terminal_mode == p.terminal_mode);
+    // Every vertex of the full-margin regions short of the range arc (where both offsets
+    // end on the same arc, approximated by different chords) is inside the thin-margin ones.
+    for r in &p.safe_region.regions {
+        for v in r.vertices.iter().filter(|v| (v.x - pose.x).hypot(v.y - pose.y) < s.lidar.range - 1.0) {
+            assert!(thin.safe_region.contains(v.x, v.y, 1e-6), "({}, {}) lost", v.x, v.y);
+        }
+    }
+}

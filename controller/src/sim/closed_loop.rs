@@ -106,6 +106,12 @@ pub struct Summary {
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// Cost weights (w_psi, w_cf, w_delta, w_dt) of (5.12)/(5.18).
     pub weights: [f64; 4],
+    /// The prediction model's axle loads include the drag's load transfer.
+    pub drag_load_transfer: bool,
+    /// Half-width of the terminal box the OCPs plan into [m].
+    pub target_box: f64,
+    /// The smaller safety margins of the fall-back [m].
+    pub fallback_margins: Vec<f64>,
     /// T_total [s] (None if the target was not reached).
     pub time_to_target: Option<f64>,
     /// E_control = integral of |delta_f| dt [rad s] (eq. 3.1).
@@ -266,6 +272,9 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         execution_horizon: cfg.mpc.execution,
         delta_max_deg: cfg.mpc.delta_max.to_degrees(),
         nlp_solver: cfg.mpc.nlp_solver,
+        drag_load_transfer: cfg.mpc.drag_load_transfer,
+        target_box: cfg.mpc.sigma_plan.min(cfg.mpc.sigma),
+        fallback_margins: cfg.mpc.reduced_margins.clone(),
         weights: [cfg.mpc.w_psi, cfg.mpc.w_cf, cfg.mpc.w_delta, cfg.mpc.w_dt],
         time_to_target: reached,
         control_effort: samples.iter().map(|s| s.steering.abs() * dt).sum(),
