@@ -49,13 +49,17 @@ pub struct RunArgs {
     #[arg(long)]
     pub least_violation_max: Option<f64>,
     /// Smaller safety margins [m] to plan with, in order, when no OCP is feasible with the
-    /// scenario's l_SM; "" turns the fall-back off [default: 1.5].
+    /// scenario's l_SM; "" turns the fall-back off [default: 2.0,1.4,1.2].
     #[arg(long, value_name = "M1,M2,...")]
     pub fallback_margins: Option<String>,
     /// Half-width of the terminal box (5.21) the OCPs plan into [m], inside the acceptance
     /// box sigma = 5 m [default: 2.5].
     #[arg(long)]
     pub target_box: Option<f64>,
+    /// Weight of the terminal heading term (psi(T_p) - psi_t)^2 while the target box is
+    /// active; 0 is the thesis's formulation [default: 1].
+    #[arg(long)]
+    pub w_heading_box: Option<f64>,
     /// Predict with the thesis's axle loads (2.47)-(2.48) only, without the drag's load
     /// transfer.
     #[arg(long)]
@@ -112,6 +116,10 @@ pub fn run(args: RunArgs) -> Result<()> {
         cfg.mpc.sigma_plan = b;
     }
     cfg.mpc.drag_load_transfer = !args.no_drag_load_transfer;
+    if let Some(w) = args.w_heading_box {
+        anyhow::ensure!(w >= 0.0 && w.is_finite(), "--w-heading-box must be a non-negative number");
+        cfg.mpc.w_heading_box = w;
+    }
     let out = args.out.unwrap_or_else(|| PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range)));
     log::info!("running {} at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s", cfg.scenario.name, cfg.speed, cfg.lidar_range, cfg.mpc.horizon_max, cfg.mpc.execution);
     let res = closed_loop::run(&fmu, &cfg)?;

@@ -68,14 +68,20 @@ pub struct Settings {
     /// feasible with the scenario's l_SM: the margin is a buffer for the plant's deviation
     /// from the prediction, and a plan that re-optimises from the measured state inside a
     /// thinner buffer beats replaying the previous plan open loop (which is what let the
-    /// truck drift into the obstacles it had planned around). Default [1.5] (half of
-    /// l_SM = 3 m, still above the half-width 1.08 m of the collision check); empty turns it
-    /// off. Such a step counts as a fail-safe step and says why.
+    /// truck drift into the obstacles it had planned around). Default [2.0, 1.4, 1.2] (those
+    /// below the scenario's l_SM; the last 0.12 m above the half-width 1.08 m of the
+    /// collision check); empty turns it off. Such a step counts as a fail-safe step and says
+    /// why. Measured on test case 3 (l_SM = 1.6 m) over LIDAR seeds 1-6: 6 of 6 collision
+    /// free with [1.4, 1.2], 5 of 6 with [1.5] (one soft collision).
     pub reduced_margins: Vec<f64>,
     /// The drag's load transfer in the prediction model's axle loads
     /// ([`crate::models::VehicleParams::aero_transfer`]; default on, off is the thesis's
     /// model (2.47)-(2.48) exactly).
     pub drag_load_transfer: bool,
+    /// Weight of the terminal heading term (psi(T_p) - psi_t)^2 while the target box (5.21)
+    /// is active and the target has a heading (`ConstantSpeedOcp::w_heading_box`); 0 is the
+    /// thesis's formulation. Default 1 (= w_psi).
+    pub w_heading_box: f64,
 }
 
 impl Settings {
@@ -103,8 +109,9 @@ impl Settings {
             nlp_solver: NlpSolverKind::Sqp,
             threads: 0,
             least_violation_max: 0.0,
-            reduced_margins: vec![1.5],
+            reduced_margins: vec![2.0, 1.4, 1.2],
             drag_load_transfer: true,
+            w_heading_box: 1.0,
         }
     }
 }
@@ -293,6 +300,7 @@ impl ConstantSpeedMpc {
         let mut model = ConstantSpeedOcp::new(s.speed, target, (st.x, st.y));
         (model.w_psi, model.w_cf, model.w_delta, model.w_dt) = (s.w_psi, s.w_cf, s.w_delta, s.w_dt);
         model.vehicle.aero_load_transfer = s.drag_load_transfer;
+        model.w_heading_box = s.w_heading_box;
         let inf = f64::INFINITY;
         let (xl, xh) = (vec![-inf, -inf, -inf, -inf, -inf, -s.delta_max], vec![inf, inf, inf, inf, inf, s.delta_max]);
         let x0 = [st.x, st.y, st.psi, st.v, st.r, st.delta.clamp(-s.delta_max, s.delta_max)];

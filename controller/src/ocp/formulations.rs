@@ -87,13 +87,19 @@ pub struct ConstantSpeedOcp {
     pub w_dt: f64,
     /// Smoothing of s_f (Known traps) [m].
     pub eps: f64,
+    /// Weight of the terminal heading term w (psi(T_p) - psi_t)^2 (wrapped as in (5.16)) that
+    /// stands in for w_psi psi_diff^2 when the box (5.21) replaces the terminal terms and the
+    /// target has a heading: not in the thesis (0 there), which leaves the passing direction
+    /// to w_dt v_dt alone; the MPC sets it (`Settings::w_heading_box`).
+    #[serde(default)]
+    pub w_heading_box: f64,
 }
 
 impl ConstantSpeedOcp {
     /// Table 5.1 weights: w_psi 1, w_cf 10, w_delta 0.1, w_dt 1e-4.
     pub fn new(u0: f64, target: Target, start: (f64, f64)) -> Self {
         let s0 = ((target.x - start.0).powi(2) + (target.y - start.1).powi(2)).sqrt().max(1e-3);
-        Self { vehicle: ConstantSpeed2Dof::new(u0), target, s0, w_psi: 1.0, w_cf: 10.0, w_delta: 0.1, w_dt: 1e-4, eps: 1e-2 }
+        Self { vehicle: ConstantSpeed2Dof::new(u0), target, s0, w_psi: 1.0, w_cf: 10.0, w_delta: 0.1, w_dt: 1e-4, eps: 1e-2, w_heading_box: 0.0 }
     }
     /// State bounds: |delta| <= delta_max(U_0) (5.11, Table 5.2).
     pub fn state_bounds(&self) -> (Vec<f64>, Vec<f64>) {
@@ -165,7 +171,14 @@ impl OcpModel for ConstantSpeedOcp {
     }
     fn mayer<S: Scalar>(&self, _x0: &[S], xf: &[S], _tp: S) -> S {
         if self.target.in_range {
-            c(0.0)
+            match self.target.heading {
+                Some(h) if self.w_heading_box > 0.0 => {
+                    let e = xf[2] - h;
+                    let diff = e.sin().atan2(e.cos());
+                    diff * diff * self.w_heading_box
+                }
+                _ => c(0.0),
+            }
         } else {
             distance_heading_cost(&self.target, self.s0, self.eps, self.w_psi, xf[0], xf[1], xf[2])
         }

@@ -112,6 +112,8 @@ pub struct Summary {
     pub target_box: f64,
     /// The smaller safety margins of the fall-back [m].
     pub fallback_margins: Vec<f64>,
+    /// Weight of the terminal heading term in the target box.
+    pub w_heading_box: f64,
     /// T_total [s] (None if the target was not reached).
     pub time_to_target: Option<f64>,
     /// E_control = integral of |delta_f| dt [rad s] (eq. 3.1).
@@ -212,7 +214,10 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         }
         let k = (((t - cmd_t0) / cfg.mpc.sample) + 1e-9).floor() as usize;
         steer = commands.get(k.min(commands.len().saturating_sub(1))).copied().unwrap_or(steer);
-        let torque = hold.update(cfg.speed, o.u, cfg.dt);
+        // The speed hold with the turn's drag fed forward (R_t = 0.55 m, Table 6.1): the
+        // thesis's controller ignored the steering and drifted 0.3 m/s; ours overshot 0.5 m/s
+        // at 30 m/s after long turns, enough to lift a wheel at delta_max.
+        let torque = hold.update_cornering(cfg.speed, o.u, o.v, o.yaw_rate, 0.55, cfg.dt);
         let inputs = PlantInputs { steering_angle: steer, drive_torque: torque, ..Default::default() };
         let o = *plant.step(&inputs, cfg.dt).with_context(|| format!("plant step at t = {t:.2} s"))?;
         let clearance = geometry::point_clearance(&obstacles, (o.x, o.y));
@@ -275,6 +280,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         drag_load_transfer: cfg.mpc.drag_load_transfer,
         target_box: cfg.mpc.sigma_plan.min(cfg.mpc.sigma),
         fallback_margins: cfg.mpc.reduced_margins.clone(),
+        w_heading_box: cfg.mpc.w_heading_box,
         weights: [cfg.mpc.w_psi, cfg.mpc.w_cf, cfg.mpc.w_delta, cfg.mpc.w_dt],
         time_to_target: reached,
         control_effort: samples.iter().map(|s| s.steering.abs() * dt).sum(),
