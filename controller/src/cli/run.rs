@@ -48,6 +48,9 @@ pub struct RunArgs {
     /// solves and the previous plan has become unsafe; 0 turns it off [default: 0].
     #[arg(long)]
     pub least_violation_max: Option<f64>,
+    /// Seed of the LIDAR range noise [default: the scenario's] (robustness runs over seeds).
+    #[arg(long)]
+    pub lidar_seed: Option<u64>,
     /// Smaller safety margins [m] to plan with, in order, when no OCP is feasible with the
     /// scenario's l_SM; "" turns the fall-back off [default: 2.0,1.4,1.2].
     #[arg(long, value_name = "M1,M2,...")]
@@ -71,7 +74,10 @@ pub struct RunArgs {
 
 /// Run `agv run`.
 pub fn run(args: RunArgs) -> Result<()> {
-    let scenario = Scenario::load(&args.scenario)?;
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(seed) = args.lidar_seed {
+        scenario.lidar.seed = seed;
+    }
     let limits = match &args.limits {
         Some(p) => Limits::read(p)?,
         None => Limits::default_hmmwv(),
