@@ -155,3 +155,72 @@ impl Kkt {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocp::{catalog, Transcription};
+    use std::time::Instant;
+
+    /// Timing of the LDL^T variants on the Ch. 6 (1 x 8) KKT matrix, side by side:
+    /// `cargo test --release -p controller kkt_factor_timing -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn kkt_factor_timing() {
+        let p = catalog::ch6_four_region(1, 8);
+        let g = p.guess.clone();
+        let tr = Transcription::new(p.ocp).unwrap();
+        let x = tr.initial_point(&g).unwrap();
+        let (n, m) = (tr.n(), tr.m());
+        let (mut grad, mut c, mut jac) = (vec![0.0; n], vec![0.0; m], vec![0.0; tr.jac_structure().len()]);
+        tr.eval_derivs(&x, &mut grad, &mut c, &mut jac).unwrap();
+        let mut blocks: Vec<Vec<f64>> = tr.hess_blocks().iter().map(|b| vec![0.0; b.dim() * b.dim()]).collect();
+        let lam = vec![0.1; m];
+        tr.eval_hess(&x, 1.0, &lam, &mut blocks).unwrap();
+        let mut xl = vec![0.0; n];
+        let mut xu = vec![0.0; n];
+        tr.var_bounds(&mut xl, &mut xu);
+        let fixed: Vec<bool> = (0..n).map(|j| xl[j] >= xu[j]).collect();
+        let mut kkt = Kkt::new(&tr, &fixed).unwrap();
+        let dim = kkt.dim();
+        kkt.fill(&blocks, &jac, &vec![1.0; kkt.nf], &vec![1e-2; m]);
+        let mut variants: Vec<(String, Ldl)> = [usize::MAX, 4, 16]
+            .iter()
+            .map(|&w| (format!("wide>={w}"), Ldl::with_wide(dim, &kkt.colptr, &kkt.rowval, w).unwrap()))
+            .collect();
+        let reps = 400;
+        let mut best = vec![f64::INFINITY; variants.len()];
+        let mut best_s = vec![f64::INFINITY; variants.len()];
+        let mut rhs = vec![0.0; dim];
+        for _round in 0..5 {
+            for (v, (_, ldl)) in variants.iter_mut().enumerate() {
+                let t0 = Instant::now();
+                for _ in 0..reps {
+                    std::hint::black_box(ldl.factor(&kkt.values));
+                }
+                best[v] = best[v].min(t0.elapsed().as_secs_f64() / reps as f64);
+                let t0 = Instant::now();
+                for r in 0..reps {
+                    rhs.iter_mut().enumerate().for_each(|(i, x)| *x = ((i + r) % 7) as f64 - 3.0);
+                    ldl.solve(&mut rhs);
+                }
+                best_s[v] = best_s[v].min(t0.elapsed().as_secs_f64() / reps as f64);
+            }
+        }
+        let mut x0 = vec![0.0; dim];
+        for (v, (name, ldl)) in variants.iter_mut().enumerate() {
+            let inertia = ldl.factor(&kkt.values).unwrap();
+            let b: Vec<f64> = (0..dim).map(|i| (i % 7) as f64 - 3.0).collect();
+            let mut xs = b.clone();
+            ldl.solve(&mut xs);
+            let mut r = vec![0.0; dim];
+            kkt.multiply(&xs, &mut r);
+            let res = r.iter().zip(&b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            if v == 0 {
+                x0 = xs.clone();
+            }
+            let dx = xs.iter().zip(&x0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            eprintln!("{name}: factor {:.1} us, solve {:.1} us, {inertia:?}, residual {res:.1e}, |x - x_ref| {dx:.1e}", best[v] * 1e6, best_s[v] * 1e6);
+        }
+    }
+}

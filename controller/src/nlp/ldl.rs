@@ -9,6 +9,12 @@
 //! scattered straight into permuted order by a precomputed map). The KKT matrix is
 //! refactorised after every inertia correction of every iteration, so this is the solver's
 //! inner loop.
+//!
+//! The rows of a wide fundamental supernode (the dense LGR phase blocks: on the Ch. 6 KKT
+//! matrix six supernodes of 8 to 61 columns carry two thirds of the multiply-adds) are done
+//! as runs over contiguous columns: the updates then run over contiguous rows of y and of L,
+//! which the compiler vectorises, instead of one indexed entry at a time. Each row's columns
+//! are processed in increasing order (a topological order of the elimination tree).
 
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering};
 use faer::sparse::linalg::SupernodalThreshold;
@@ -39,17 +45,51 @@ pub(crate) struct Ldl {
     lpos: Vec<usize>,
     /// Column pointers, row indices and values of the strict lower part of L.
     lp: Vec<usize>,
-    li: Vec<usize>,
+    li: Vec<u32>,
     lx: Vec<f64>,
     d: Vec<f64>,
+    /// 1 / d, so the row loop multiplies instead of dividing.
+    dinv: Vec<f64>,
     cx: Vec<f64>,
     y: Vec<f64>,
+    /// The numeric work of every row k, in increasing column order (a valid topological
+    /// order: a column's parent in the elimination tree is a later column):
+    /// `ops[op_ptr[k]..op_ptr[k+1]]`, each either a single column (j, position of L[k, j]) or,
+    /// with `RUN` set in the first entry, a run over a wide supernode (index into `runs`).
+    op_ptr: Vec<usize>,
+    ops: Vec<(u32, u32)>,
+    runs: Vec<Run>,
+    /// Scratch for the updates of a run to the rows below its supernode.
+    t: Vec<f64>,
+}
+
+/// Marks a run in [`Ldl::ops`].
+const RUN: u32 = 1 << 31;
+
+/// Narrowest fundamental supernode whose columns a row treats as one dense run.
+const WIDE_SUPERNODE: usize = 16;
+
+/// Row k's entries in the columns s..=e of a wide fundamental supernode (column j's rows are
+/// j+1..=e, then the rows R of column e, the same for every column): for k in R all of s..=e,
+/// with `rho` the index of k in R; for k inside the supernode (`inside`), s..k.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    s: usize,
+    e: usize,
+    rho: usize,
+    inside: bool,
 }
 
 impl Ldl {
     /// Analyse the symmetric matrix given by its upper-triangle CSC pattern (every diagonal
     /// entry present, rows sorted within each column).
     pub fn new(n: usize, colptr: &[usize], rowval: &[usize]) -> Result<Self, String> {
+        Self::with_wide(n, colptr, rowval, WIDE_SUPERNODE)
+    }
+
+    /// As [`Ldl::new`], with supernodes of at least `wide` columns treated as dense runs
+    /// (`usize::MAX`: none, every update entry by entry).
+    pub fn with_wide(n: usize, colptr: &[usize], rowval: &[usize], wide: usize) -> Result<Self, String> {
         let symb = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
         let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL, ..Default::default() };
         let faer_symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params)
@@ -130,8 +170,66 @@ impl Ldl {
                 fill[j] += 1;
             }
         }
+        // Fundamental supernodes (j+1 is the parent of j and column j's rows are j+1 and those
+        // of column j+1): the wide ones are dense lower triangles over contiguous columns, so
+        // a row's updates through them run over contiguous rows of y and of each column of L
+        // (vectorisable, no index loads) instead of entry by entry.
+        let cc = |j: usize| lp[j + 1] - lp[j];
+        let mut sup: Vec<(usize, usize)> = Vec::new();
+        let mut sup_of = vec![usize::MAX; n];
+        let mut j = 0;
+        while j < n {
+            let s0 = j;
+            while j + 1 < n && cc(j) > 0 && li[lp[j]] == j + 1 && cc(j) == cc(j + 1) + 1 {
+                j += 1;
+            }
+            if j + 1 - s0 >= wide {
+                for c in s0..=j {
+                    sup_of[c] = sup.len();
+                }
+                sup.push((s0, j));
+            }
+            j += 1;
+        }
+        let (mut op_ptr, mut ops, mut runs) = (vec![0; n + 1], Vec::new(), Vec::new());
+        let mut ent: Vec<(usize, usize)> = Vec::new();
+        let mut t_len = 0;
+        for k in 0..n {
+            ent.clear();
+            ent.extend((rp[k]..rp[k + 1]).map(|q| (rows[q], lpos[q])));
+            ent.sort_unstable();
+            let mut q = 0;
+            while q < ent.len() {
+                let (j, pos) = ent[q];
+                let si = sup_of[j];
+                if si != usize::MAX && j == sup[si].0 {
+                    let (s0, e) = sup[si];
+                    let inside = k <= e;
+                    let count = if inside { k - s0 } else { e + 1 - s0 };
+                    let contiguous = q + count <= ent.len() && (0..count).all(|c| ent[q + c].0 == s0 + c);
+                    if contiguous {
+                        let rho = if inside { 0 } else { ent[q + count - 1].1 - lp[e] };
+                        t_len = t_len.max(rho);
+                        ops.push((RUN | runs.len() as u32, 0));
+                        runs.push(Run { s: s0, e, rho, inside });
+                        q += count;
+                        continue;
+                    }
+                }
+                ops.push((j as u32, pos as u32));
+                q += 1;
+            }
+            op_ptr[k + 1] = ops.len();
+        }
+        if lp[n] >= RUN as usize || n >= RUN as usize {
+            return Err("KKT too large for 31-bit indices".into());
+        }
         let nnz_l = lp[n];
         Ok(Self {
+            op_ptr,
+            ops,
+            runs,
+            t: vec![0.0; t_len],
             n,
             perm,
             cx: vec![0.0; ci.len()],
@@ -142,9 +240,10 @@ impl Ldl {
             rows,
             lpos,
             lp,
-            li,
+            li: li.iter().map(|&i| i as u32).collect(),
             lx: vec![0.0; nnz_l],
             d: vec![0.0; n],
+            dinv: vec![0.0; n],
             y: vec![0.0; n],
         })
     }
@@ -173,7 +272,7 @@ impl Ldl {
         for (p, &q) in self.scatter.iter().enumerate() {
             self.cx[q] += values[p];
         }
-        let (y, lx, li, d) = (&mut self.y[..], &mut self.lx[..], &self.li[..], &mut self.d[..]);
+        let (y, lx, li, d, dinv) = (&mut self.y[..], &mut self.lx[..], &self.li[..], &mut self.d[..], &mut self.dinv[..]);
         let mut inertia = Inertia { pos: 0, neg: 0, zero: 0 };
         for k in 0..self.n {
             // y = column k of the upper triangle (rows <= k).
@@ -183,17 +282,51 @@ impl Ldl {
             }
             let mut dk = y[k];
             y[k] = 0.0;
-            let (a, b) = (self.rp[k], self.rp[k + 1]);
-            for (&j, &end) in self.rows[a..b].iter().zip(&self.lpos[a..b]) {
-                let yj = y[j];
-                y[j] = 0.0;
-                let start = self.lp[j];
-                for (&i, &l) in li[start..end].iter().zip(&lx[start..end]) {
-                    y[i] -= l * yj;
+            for &(a, b) in &self.ops[self.op_ptr[k]..self.op_ptr[k + 1]] {
+                if a & RUN == 0 {
+                    let (j, end) = (a as usize, b as usize);
+                    let yj = y[j];
+                    y[j] = 0.0;
+                    let start = self.lp[j];
+                    for (&i, &l) in li[start..end].iter().zip(&lx[start..end]) {
+                        // SAFETY: every row index of L is below n = y.len() (symbolic phase).
+                        unsafe { *y.get_unchecked_mut(i as usize) -= l * yj };
+                    }
+                    let l = yj * dinv[j];
+                    dk -= l * yj;
+                    lx[end] = l;
+                    continue;
                 }
-                let l = yj / d[j];
-                dk -= l * yj;
-                lx[end] = l;
+                // A run over the supernode s..=e: the same updates, column by column, over
+                // the contiguous rows j+1.. of the supernode, and (row k below it) over the
+                // first rho rows of R, accumulated in t and scattered once.
+                let Run { s, e, rho, inside } = self.runs[(a & !RUN) as usize];
+                let last = if inside { k } else { e + 1 };
+                let t = &mut self.t[..rho];
+                t.fill(0.0);
+                for j in s..last {
+                    let (lo, hi) = y.split_at_mut(j + 1);
+                    let yj = lo[j];
+                    lo[j] = 0.0;
+                    let col = self.lp[j];
+                    let w = last - 1 - j;
+                    for (v, &l) in hi[..w].iter_mut().zip(&lx[col..col + w]) {
+                        *v -= l * yj;
+                    }
+                    let r = col + e - j;
+                    if !inside {
+                        for (v, &l) in t.iter_mut().zip(&lx[r..r + rho]) {
+                            *v -= l * yj;
+                        }
+                    }
+                    let l = yj * dinv[j];
+                    dk -= l * yj;
+                    lx[if inside { col + w } else { r + rho }] = l;
+                }
+                let re = self.lp[e];
+                for (&i, &v) in li[re..re + rho].iter().zip(t.iter()) {
+                    y[i as usize] += v;
+                }
             }
             if !dk.is_finite() {
                 return None;
@@ -206,6 +339,7 @@ impl Ldl {
                 inertia.zero += 1;
             }
             d[k] = dk;
+            dinv[k] = 1.0 / dk;
         }
         Some(inertia)
     }
@@ -222,7 +356,8 @@ impl Ldl {
             if yj != 0.0 {
                 let (a, b) = (self.lp[j], self.lp[j + 1]);
                 for (&i, &l) in self.li[a..b].iter().zip(&self.lx[a..b]) {
-                    y[i] -= l * yj;
+                    // SAFETY: every row index of L is below n = y.len() (symbolic phase).
+                    unsafe { *y.get_unchecked_mut(i as usize) -= l * yj };
                 }
             }
         }
@@ -233,7 +368,8 @@ impl Ldl {
             let (a, b) = (self.lp[j], self.lp[j + 1]);
             let mut s = y[j];
             for (&i, &l) in self.li[a..b].iter().zip(&self.lx[a..b]) {
-                s -= l * y[i];
+                // SAFETY: as above.
+                s -= l * unsafe { *y.get_unchecked(i as usize) };
             }
             y[j] = s;
         }
@@ -313,6 +449,7 @@ mod tests {
         use rand::{RngExt, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(849);
         let mut rnd = move || -> f64 { rng.random_range(0.0..1.0) };
+        let mut runs = 0;
         for &(nh, m) in &[(30usize, 12usize), (80, 40), (150, 90)] {
             let n = nh + m;
             for round in 0..2 {
@@ -341,20 +478,25 @@ mod tests {
                     }
                 }
                 let (colptr, rowval, vals) = upper_csc(&dense);
-                let mut ldl = Ldl::new(n, &colptr, &rowval).expect("analysis");
-                for scale in [1.0, 3.0] {
-                    let v: Vec<f64> = vals.iter().map(|x| x * scale).collect();
-                    let inertia = ldl.factor(&v).expect("factor");
-                    assert_eq!(inertia, Inertia { pos: nh, neg: m, zero: 0 }, "n = {n}, round {round}");
-                    let b: Vec<f64> = (0..n).map(|_| rnd() - 0.5).collect();
-                    let mut x = b.clone();
-                    ldl.solve(&mut x);
-                    let res = (0..n)
-                        .map(|r| ((0..n).map(|c| scale * dense[r][c] * x[c]).sum::<f64>() - b[r]).abs())
-                        .fold(0.0, f64::max);
-                    assert!(res < 1e-10, "n = {n}: residual {res:e}");
+                // Entry by entry, and with every supernode of 2 or more columns as a dense run.
+                for wide in [usize::MAX, 2] {
+                    let mut ldl = Ldl::with_wide(n, &colptr, &rowval, wide).expect("analysis");
+                    runs += ldl.runs.len();
+                    for scale in [1.0, 3.0] {
+                        let v: Vec<f64> = vals.iter().map(|x| x * scale).collect();
+                        let inertia = ldl.factor(&v).expect("factor");
+                        assert_eq!(inertia, Inertia { pos: nh, neg: m, zero: 0 }, "n = {n}, round {round}");
+                        let b: Vec<f64> = (0..n).map(|_| rnd() - 0.5).collect();
+                        let mut x = b.clone();
+                        ldl.solve(&mut x);
+                        let res = (0..n)
+                            .map(|r| ((0..n).map(|c| scale * dense[r][c] * x[c]).sum::<f64>() - b[r]).abs())
+                            .fold(0.0, f64::max);
+                        assert!(res < 1e-10, "n = {n}, wide {wide}: residual {res:e}");
+                    }
                 }
             }
         }
+        assert!(runs > 0, "no supernode run was exercised");
     }
 }
