@@ -184,19 +184,21 @@ mod tests {
         let mut kkt = Kkt::new(&tr, &fixed).unwrap();
         let dim = kkt.dim();
         kkt.fill(&blocks, &jac, &vec![1.0; kkt.nf], &vec![1e-2; m]);
-        let mut variants: Vec<(String, Ldl)> = [usize::MAX, 4, 16]
+        // The reference (plain up-looking, as before the supernode runs), then the runs from
+        // supernodes of at least this many columns.
+        let mut variants: Vec<(String, Ldl, bool)> = [(usize::MAX, true), (usize::MAX, false), (4, false), (16, false)]
             .iter()
-            .map(|&w| (format!("wide>={w}"), Ldl::with_wide(dim, &kkt.colptr, &kkt.rowval, w).unwrap()))
+            .map(|&(w, r)| (if r { "reference".to_string() } else { format!("wide>={w}") }, Ldl::with_wide(dim, &kkt.colptr, &kkt.rowval, w).unwrap(), r))
             .collect();
         let reps = 400;
         let mut best = vec![f64::INFINITY; variants.len()];
         let mut best_s = vec![f64::INFINITY; variants.len()];
         let mut rhs = vec![0.0; dim];
         for _round in 0..5 {
-            for (v, (_, ldl)) in variants.iter_mut().enumerate() {
+            for (v, (_, ldl, r)) in variants.iter_mut().enumerate() {
                 let t0 = Instant::now();
                 for _ in 0..reps {
-                    std::hint::black_box(ldl.factor(&kkt.values));
+                    std::hint::black_box(if *r { ldl.factor_reference(&kkt.values) } else { ldl.factor(&kkt.values) });
                 }
                 best[v] = best[v].min(t0.elapsed().as_secs_f64() / reps as f64);
                 let t0 = Instant::now();
@@ -208,8 +210,8 @@ mod tests {
             }
         }
         let mut x0 = vec![0.0; dim];
-        for (v, (name, ldl)) in variants.iter_mut().enumerate() {
-            let inertia = ldl.factor(&kkt.values).unwrap();
+        for (v, (name, ldl, r)) in variants.iter_mut().enumerate() {
+            let inertia = if *r { ldl.factor_reference(&kkt.values) } else { ldl.factor(&kkt.values) }.unwrap();
             let b: Vec<f64> = (0..dim).map(|i| (i % 7) as f64 - 3.0).collect();
             let mut xs = b.clone();
             ldl.solve(&mut xs);

@@ -344,6 +344,52 @@ impl Ldl {
         Some(inertia)
     }
 
+    /// The plain up-looking factorisation (every update entry by entry, the row patterns in
+    /// the elimination tree's topological order, division by the pivots): the reference the
+    /// tests compare [`Ldl::factor`] with, also in speed.
+    #[cfg(test)]
+    pub fn factor_reference(&mut self, values: &[f64]) -> Option<Inertia> {
+        self.cx.fill(0.0);
+        for (p, &q) in self.scatter.iter().enumerate() {
+            self.cx[q] += values[p];
+        }
+        let (y, lx, li, d) = (&mut self.y[..], &mut self.lx[..], &self.li[..], &mut self.d[..]);
+        let mut inertia = Inertia { pos: 0, neg: 0, zero: 0 };
+        for k in 0..self.n {
+            let (a, b) = (self.cp[k], self.cp[k + 1]);
+            for (&i, &v) in self.ci[a..b].iter().zip(&self.cx[a..b]) {
+                y[i] += v;
+            }
+            let mut dk = y[k];
+            y[k] = 0.0;
+            let (a, b) = (self.rp[k], self.rp[k + 1]);
+            for (&j, &end) in self.rows[a..b].iter().zip(&self.lpos[a..b]) {
+                let yj = y[j];
+                y[j] = 0.0;
+                let start = self.lp[j];
+                for (&i, &l) in li[start..end].iter().zip(&lx[start..end]) {
+                    y[i as usize] -= l * yj;
+                }
+                let l = yj / d[j];
+                dk -= l * yj;
+                lx[end] = l;
+            }
+            if !dk.is_finite() {
+                return None;
+            }
+            if dk > 0.0 {
+                inertia.pos += 1;
+            } else if dk < 0.0 {
+                inertia.neg += 1;
+            } else {
+                inertia.zero += 1;
+            }
+            d[k] = dk;
+            self.dinv[k] = 1.0 / dk;
+        }
+        Some(inertia)
+    }
+
     /// Solve with the last factorisation, in place (`rhs` in the caller's ordering).
     pub fn solve(&mut self, rhs: &mut [f64]) {
         let n = self.n;
@@ -361,17 +407,28 @@ impl Ldl {
                 }
             }
         }
-        for (v, &dk) in y.iter_mut().zip(&self.d) {
-            *v /= dk;
+        for (v, &dk) in y.iter_mut().zip(&self.dinv) {
+            *v *= dk;
         }
+        // Back substitution: each column's dot product in four partial sums, so the additions
+        // do not wait on one another (a single running sum is a chain of dependent adds).
         for j in (0..n).rev() {
             let (a, b) = (self.lp[j], self.lp[j + 1]);
-            let mut s = y[j];
-            for (&i, &l) in self.li[a..b].iter().zip(&self.lx[a..b]) {
-                // SAFETY: as above.
-                s -= l * unsafe { *y.get_unchecked(i as usize) };
+            let (li, lx) = (&self.li[a..b], &self.lx[a..b]);
+            let mut acc = [0.0f64; 4];
+            let (li4, lx4) = (li.chunks_exact(4), lx.chunks_exact(4));
+            let (ri, rx) = (li4.remainder(), lx4.remainder());
+            for (ic, lc) in li4.zip(lx4) {
+                for q in 0..4 {
+                    // SAFETY: as above.
+                    acc[q] += lc[q] * unsafe { *y.get_unchecked(ic[q] as usize) };
+                }
             }
-            y[j] = s;
+            for (&i, &l) in ri.iter().zip(rx) {
+                // SAFETY: as above.
+                acc[0] += l * unsafe { *y.get_unchecked(i as usize) };
+            }
+            y[j] -= (acc[0] + acc[1]) + (acc[2] + acc[3]);
         }
         for k in 0..n {
             rhs[self.perm[k]] = y[k];
@@ -493,6 +550,11 @@ mod tests {
                             .map(|r| ((0..n).map(|c| scale * dense[r][c] * x[c]).sum::<f64>() - b[r]).abs())
                             .fold(0.0, f64::max);
                         assert!(res < 1e-10, "n = {n}, wide {wide}: residual {res:e}");
+                        // The same factors as the plain up-looking algorithm, to round-off.
+                        let (lx, d) = (ldl.lx.clone(), ldl.d.clone());
+                        assert_eq!(ldl.factor_reference(&v), Some(inertia));
+                        let dl = lx.iter().zip(&ldl.lx).chain(d.iter().zip(&ldl.d)).map(|(a, b)| (a - b).abs() / (1.0 + b.abs())).fold(0.0, f64::max);
+                        assert!(dl < 1e-12, "n = {n}, wide {wide}: factors differ by {dl:e}");
                     }
                 }
             }
