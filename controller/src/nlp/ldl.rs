@@ -304,7 +304,45 @@ impl Ldl {
                 let last = if inside { k } else { e + 1 };
                 let t = &mut self.t[..rho];
                 t.fill(0.0);
-                for j in s..last {
+                let lp = &self.lp[..];
+                // Columns in blocks of four: the block's own rows first, one column after the
+                // other, then the rows past the block and the rows of R once with all four
+                // columns (each entry still receives its updates in column order, so the
+                // result is the column-by-column one; a quarter of the loads and stores of y).
+                let mut j0 = s;
+                while j0 + 4 <= last {
+                    let mut z = [0.0; 4];
+                    for b in 0..4 {
+                        let j = j0 + b;
+                        let yj = y[j];
+                        y[j] = 0.0;
+                        let col = lp[j];
+                        for q in j + 1..j0 + 4 {
+                            y[q] -= lx[col + q - j - 1] * yj;
+                        }
+                        z[b] = yj;
+                        let l = yj * dinv[j];
+                        dk -= l * yj;
+                        lx[if inside { col + k - 1 - j } else { col + e - j + rho }] = l;
+                    }
+                    let jb = j0 + 4;
+                    let len = last - jb;
+                    let c: [usize; 4] = std::array::from_fn(|b| lp[j0 + b] + jb - (j0 + b) - 1);
+                    let (c0, c1, c2, c3) = (&lx[c[0]..c[0] + len], &lx[c[1]..c[1] + len], &lx[c[2]..c[2] + len], &lx[c[3]..c[3] + len]);
+                    let yb = &mut y[jb..last];
+                    for q in 0..len {
+                        yb[q] = (((yb[q] - c0[q] * z[0]) - c1[q] * z[1]) - c2[q] * z[2]) - c3[q] * z[3];
+                    }
+                    if !inside {
+                        let r: [usize; 4] = std::array::from_fn(|b| lp[j0 + b] + e - (j0 + b));
+                        let (r0, r1, r2, r3) = (&lx[r[0]..r[0] + rho], &lx[r[1]..r[1] + rho], &lx[r[2]..r[2] + rho], &lx[r[3]..r[3] + rho]);
+                        for q in 0..rho {
+                            t[q] = (((t[q] - r0[q] * z[0]) - r1[q] * z[1]) - r2[q] * z[2]) - r3[q] * z[3];
+                        }
+                    }
+                    j0 = jb;
+                }
+                for j in j0..last {
                     let (lo, hi) = y.split_at_mut(j + 1);
                     let yj = lo[j];
                     lo[j] = 0.0;
