@@ -235,6 +235,9 @@ pub(crate) struct NodeSupport {
     /// Positions of `second` and of `first` in `cols` (computed once, used every evaluation).
     pub second_pos: Vec<usize>,
     pub first_pos: Vec<usize>,
+    /// Positions of `first` in `second` when `first` lies within it: the duration row then
+    /// comes from the gradient of the second-order pass (no first-order pass of its own).
+    pub first_in_second: Option<Vec<usize>>,
 }
 
 impl NodeSupport {
@@ -242,6 +245,7 @@ impl NodeSupport {
         let pos = |v: &[usize], cols: &[usize]| v.iter().map(|j| cols.binary_search(j).unwrap_or(0)).collect();
         self.second_pos = pos(&self.second, &self.cols);
         self.first_pos = pos(&self.first, &self.cols);
+        self.first_in_second = self.first.iter().map(|j| self.second.binary_search(j).ok()).collect();
         self
     }
 
@@ -341,10 +345,16 @@ pub(crate) fn node_hess_reduced<M: OcpModel>(
     let kc = sup.cols.len();
     let k = kc + usize::from(t.is_some());
     out[..k * k].fill(0.0);
+    // The T row d2/dT dz = dphi/dz from the second-order pass's own phi where `first` lies
+    // within `second` (the same gradient arithmetic as the first-order pass).
+    let t_row = match (&sup.first_in_second, t) {
+        (Some(fs), Some(_)) if !sup.second.is_empty() && !sup.first.is_empty() => Some((&fs[..], &sup.first_pos[..])),
+        _ => None,
+    };
     if !sup.second.is_empty() {
-        dispatch!(sup.second.len(), node_hess_sub::<M>(m, x, u, p, t, a, b, mu, &sup.second, &sup.second_pos, k, out));
+        dispatch!(sup.second.len(), node_hess_sub::<M>(m, x, u, p, t, a, b, mu, &sup.second, &sup.second_pos, k, t_row, out));
     }
-    if t.is_some() && !sup.first.is_empty() {
+    if t.is_some() && !sup.first.is_empty() && t_row.is_none() {
         dispatch!(sup.first.len(), node_grad_sub::<M>(m, x, u, p, a, b, &sup.first, &sup.first_pos, k, out));
     }
 }
@@ -353,6 +363,12 @@ pub(crate) fn node_hess_reduced<M: OcpModel>(
 /// scalar type; T is 1 if not given, zero weights are skipped and an empty `mu` skips g.
 #[allow(clippy::too_many_arguments)]
 fn weighted_node<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], t: Option<S>, a: &[f64], b: f64, mu: &[f64]) -> S {
+    weighted_node_phi(m, x, u, p, t, a, b, mu).0
+}
+
+/// [`weighted_node`] and phi = a^T f + b L alone (before the factor T and the path terms).
+#[allow(clippy::too_many_arguments)]
+fn weighted_node_phi<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], t: Option<S>, a: &[f64], b: f64, mu: &[f64]) -> (S, S) {
     let mut f = vec![S::from(0.0); x.len()];
     let mut g = vec![S::from(0.0); m.n_path(p)];
     let l = m.node(x, u, p, &mut f, &mut g);
@@ -365,6 +381,7 @@ fn weighted_node<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], t: 
     if b != 0.0 {
         s += l * b;
     }
+    let phi = s;
     if let Some(t) = t {
         s *= t;
     }
@@ -373,7 +390,7 @@ fn weighted_node<M: OcpModel, S: Scalar>(m: &M, x: &[S], u: &[S], p: &[f64], t: 
             s += *gi * mi;
         }
     }
-    s
+    (s, phi)
 }
 
 /// mu^T g(z) alone (an end-point block: no dynamics), zero weights skipped.
@@ -411,13 +428,22 @@ fn node_hess_sub<M: OcpModel, const N: usize, const H: usize>(
     vars: &[usize],
     pos: &[usize],
     k: usize,
+    t_row: Option<(&[usize], &[usize])>,
     out: &mut [f64],
 ) {
     let nx = x.len();
     let z: Vec<f64> = x.iter().chain(u).copied().collect();
     let zs = seeded(&z, vars, |v, i| Dual2::<N, H>::variable(v, i), Dual2::<N, H>::constant);
     let s = if a.iter().any(|&v| v != 0.0) || b != 0.0 {
-        weighted_node(m, &zs[..nx], &zs[nx..], p, t.map(Dual2::<N, H>::constant), a, b, mu)
+        let (s, phi) = weighted_node_phi(m, &zs[..nx], &zs[nx..], p, t.map(Dual2::<N, H>::constant), a, b, mu);
+        if let Some((in_second, first_pos)) = t_row {
+            let tc = k - 1;
+            for (&q, &pi) in in_second.iter().zip(first_pos) {
+                out[tc * k + pi] = phi.g[q];
+                out[pi * k + tc] = phi.g[q];
+            }
+        }
+        s
     } else {
         weighted_path(m, &zs[..nx], &zs[nx..], p, mu)
     };
