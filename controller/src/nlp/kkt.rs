@@ -162,11 +162,12 @@ mod tests {
     use crate::ocp::{catalog, Transcription};
     use std::time::Instant;
 
-    /// Timing of the LDL^T variants on the Ch. 6 (1 x 8) KKT matrix, side by side:
-    /// `cargo test --release -p controller kkt_factor_timing -- --ignored --nocapture`.
+    /// The LDL^T variants on the Ch. 6 (1 x 8) KKT matrix agree (inertia, residual, solution
+    /// against the plain up-looking reference), and their times side by side for information
+    /// (not asserted; `AGV_KKT_TIMING_REPS=400 cargo test --release -p controller
+    /// kkt_factor_variants -- --nocapture` for steadier numbers).
     #[test]
-    #[ignore]
-    fn kkt_factor_timing() {
+    fn kkt_factor_variants_agree_and_are_timed_side_by_side() {
         let p = catalog::ch6_four_region(1, 8);
         let g = p.guess.clone();
         let tr = Transcription::new(p.ocp).unwrap();
@@ -188,13 +189,13 @@ mod tests {
         // supernodes of at least this many columns.
         let mut variants: Vec<(String, Ldl, bool)> = [(usize::MAX, true), (usize::MAX, false), (4, false), (16, false)]
             .iter()
-            .map(|&(w, r)| (if r { "reference".to_string() } else { format!("wide>={w}") }, Ldl::with_wide(dim, &kkt.colptr, &kkt.rowval, w).unwrap(), r))
+            .map(|&(w, r)| (if r { "reference".to_string() } else if w == usize::MAX { "no runs".to_string() } else { format!("runs from {w} columns") }, Ldl::with_wide(dim, &kkt.colptr, &kkt.rowval, w).unwrap(), r))
             .collect();
-        let reps = 400;
+        let reps: usize = std::env::var("AGV_KKT_TIMING_REPS").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
         let mut best = vec![f64::INFINITY; variants.len()];
         let mut best_s = vec![f64::INFINITY; variants.len()];
         let mut rhs = vec![0.0; dim];
-        for _round in 0..5 {
+        for _round in 0..3 {
             for (v, (_, ldl, r)) in variants.iter_mut().enumerate() {
                 let t0 = Instant::now();
                 for _ in 0..reps {
@@ -210,6 +211,7 @@ mod tests {
             }
         }
         let mut x0 = vec![0.0; dim];
+        let mut inertia0 = None;
         for (v, (name, ldl, r)) in variants.iter_mut().enumerate() {
             let inertia = if *r { ldl.factor_reference(&kkt.values) } else { ldl.factor(&kkt.values) }.unwrap();
             let b: Vec<f64> = (0..dim).map(|i| (i % 7) as f64 - 3.0).collect();
@@ -223,6 +225,10 @@ mod tests {
             }
             let dx = xs.iter().zip(&x0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             eprintln!("{name}: factor {:.1} us, solve {:.1} us, {inertia:?}, residual {res:.1e}, |x - x_ref| {dx:.1e}", best[v] * 1e6, best_s[v] * 1e6);
+            assert!(res < 1e-8, "{name}: residual {res:e}");
+            assert!(dx <= 1e-8 * x0.iter().fold(1.0f64, |a, b| a.max(b.abs())), "{name}: |x - x_ref| {dx:e}");
+            let i0 = *inertia0.get_or_insert(inertia);
+            assert_eq!(format!("{inertia:?}"), format!("{i0:?}"), "{name}: inertia");
         }
     }
 }
