@@ -4,12 +4,6 @@ use agv::models::ConstantSpeed2Dof;
 fn main() {
     let a: Vec<f64> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
     let (u0, d) = (a.first().copied().unwrap_or(25.0), a.get(1).copied().unwrap_or(2.25).to_radians());
-    let m = ConstantSpeed2Dof::new(u0);
-    let mut x = [0.0, 0.0, 0.0, 0.0, 0.0, d];
-    let mut dx = [0.0; 6];
-    for _ in 0..100_000 {
-        m.dynamics(&x, &[0.0], &mut dx);
-        for i in 0..6 { x[i] += 1e-4 * dx[i]; }
-    }
+    let x = ConstantSpeed2Dof::new(u0).steady_turn(d);
     println!("U0 {u0} delta {:.3} deg: r {:.5} rad/s, a_y {:.3} m/s^2, V {:.4}", d.to_degrees(), x[4], x[4] * u0, x[3]);
 }

@@ -9,18 +9,10 @@ use agv::fmu::Fmu;
 use agv::models::ConstantSpeed2Dof;
 use agv::sim::plant::{PlantConfig, PlantFmu, PlantInputs};
 
-fn model_yaw_rate(u0: f64, d: f64, aero: bool) -> (f64, f64) {
+fn model_yaw_rate(u0: f64, d: f64, aero: bool) -> f64 {
     let mut m = ConstantSpeed2Dof::new(u0);
     m.aero_load_transfer = aero;
-    let mut x = [0.0, 0.0, 0.0, 0.0, 0.0, d];
-    let mut dx = [0.0; 6];
-    for _ in 0..100_000 {
-        m.dynamics(&x, &[0.0], &mut dx);
-        for i in 0..6 {
-            x[i] += 1e-4 * dx[i];
-        }
-    }
-    (x[4], x[3])
+    m.steady_turn(d)[4]
 }
 
 fn main() -> anyhow::Result<()> {
@@ -50,8 +42,8 @@ fn main() -> anyhow::Result<()> {
             min_fz = min_fz.min(o.fz.iter().copied().fold(f64::INFINITY, f64::min));
             if std::env::var_os("PLANT_STEADY_TRACE").is_some() && k % 100 == 0 { eprintln!("  t {t:.1} r {:.5} U {:.3} V {:.4} fz {:?}", o.yaw_rate, o.u, o.v, o.fz.map(|f| f.round())); }
         }
-        let (rm, _) = model_yaw_rate(u0, d, true);
-        let (rt, _) = model_yaw_rate(u0, d, false);
+        let rm = model_yaw_rate(u0, d, true);
+        let rt = model_yaw_rate(u0, d, false);
         println!(
             "| {u0} | {:.2} | {:.4} | {rt:.4} ({:.3}) | {rm:.4} ({:.3}) | {:.0} |",
             d.to_degrees(), o.yaw_rate, o.yaw_rate / rt, o.yaw_rate / rm, min_fz

@@ -32,18 +32,11 @@ fn plant_at(fmu: &Fmu, u0: f64, delta: f64, t_end: f64) -> PlantOutputs {
     o
 }
 
-/// The model's steady-state yaw rate (explicit Euler to rest, 10 s).
+/// The model's steady-state yaw rate.
 fn model_yaw_rate(u0: f64, delta: f64, aero: bool) -> f64 {
     let mut m = ConstantSpeed2Dof::new(u0);
     m.aero_load_transfer = aero;
-    let (mut x, mut dx) = ([0.0, 0.0, 0.0, 0.0, 0.0, delta], [0.0; 6]);
-    for _ in 0..100_000 {
-        m.dynamics(&x, &[0.0], &mut dx);
-        for i in 0..6 {
-            x[i] += 1e-4 * dx[i];
-        }
-    }
-    x[4]
+    m.steady_turn(delta)[4]
 }
 
 #[test]

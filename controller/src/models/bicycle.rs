@@ -81,6 +81,21 @@ impl ConstantSpeed2Dof {
         dx[4] = (f.fyf * p.lf - f.fyr * p.lr) / p.izz; // (2.30)
         dx[5] = u[0]; // delta' = gamma_f (5.9)
     }
+
+    /// The steady turn at constant steering `delta` [rad]: the state [x, y, psi, V, omega_z,
+    /// delta] after 20 s of explicit Euler from straight running (1 ms steps; the yaw and
+    /// lateral modes settle within about 2 s). For model-against-plant checks.
+    pub fn steady_turn(&self, delta: f64) -> [f64; 6] {
+        let mut x = [0.0, 0.0, 0.0, 0.0, 0.0, delta];
+        let mut dx = [0.0; 6];
+        for _ in 0..20_000 {
+            self.dynamics(&x, &[0.0], &mut dx);
+            for i in 0..6 {
+                x[i] += 1e-3 * dx[i];
+            }
+        }
+        x
+    }
 }
 
 /// Three-DoF variable-speed model, eq. (6.11): state [x, y, psi, U, V, omega_z, delta_f, a_x],
@@ -171,18 +186,6 @@ impl VariableSpeed3Dof {
 mod tests {
     use super::*;
 
-    fn settle_2dof(m: &ConstantSpeed2Dof, delta: f64) -> [f64; 6] {
-        let mut x = [0.0, 0.0, 0.0, 0.0, 0.0, delta];
-        let mut dx = [0.0; 6];
-        for _ in 0..20_000 {
-            m.dynamics(&x, &[0.0], &mut dx);
-            for i in 0..6 {
-                x[i] += 1e-3 * dx[i];
-            }
-        }
-        x
-    }
-
     #[test]
     fn left_steer_turns_left_with_plausible_lateral_acceleration() {
         let p = VehicleParams::default();
@@ -191,7 +194,7 @@ mod tests {
         assert!((p.fz_f0() + p.fz_r0() - p.mass * p.g).abs() < 5.0);
         for tire in [LateralTire::Linear, LateralTire::Pacejka] {
             let m = ConstantSpeed2Dof { tire, ..ConstantSpeed2Dof::new(20.0) };
-            let x = settle_2dof(&m, 2f64.to_radians());
+            let x = m.steady_turn(2f64.to_radians());
             let ay = 20.0 * x[4]; // steady state: V' = 0, a_y = U r
             assert!(x[4] > 0.0 && x[1] > 0.0, "{tire:?}: r = {}", x[4]);
             assert!(ay > 1.0 && ay < 0.8 * p.g, "{tire:?}: a_y = {ay}");

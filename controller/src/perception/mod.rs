@@ -185,6 +185,17 @@ pub fn partition(poly: &BoundaryPolygon, kind: PartitionKind, pose: Pose) -> Opt
     }
 }
 
+/// Partition with `primary`, else with the other method (`true`: fell back).
+fn partition_or_other(poly: &BoundaryPolygon, primary: PartitionKind, pose: Pose) -> (SafeRegion, bool) {
+    match partition(poly, primary, pose) {
+        Some(sr) => (sr, false),
+        None => {
+            let other = primary.other();
+            (partition(poly, other, pose).unwrap_or_else(|| SafeRegion::empty(other)), true)
+        }
+    }
+}
+
 /// Run the pipeline on a scan taken at `pose`, with the terminal mode given.
 pub fn perceive_scan(scan: &Scan, pose: Pose, params: &PerceptionParams, mode: TerminalMode) -> Perception {
     let safe_polygon = polygon::star_polygon(scan, &params.chain_break);
@@ -193,15 +204,7 @@ pub fn perceive_scan(scan: &Scan, pose: Pose, params: &PerceptionParams, mode: T
     let simplified = simplify::simplify_opening_chains(&simplified, params.opening_tolerance.max(0.0));
     let l_sm = if params.safety_margin.is_finite() { params.safety_margin.max(0.0) } else { 0.0 };
     let m = margin::apply_margin(&simplified, l_sm, scan.origin);
-    let primary = params.partition;
-    let other = match primary {
-        PartitionKind::Convex => PartitionKind::Polar,
-        PartitionKind::Polar => PartitionKind::Convex,
-    };
-    let (safe_region, fell_back) = match partition(&m.polygon, primary, pose) {
-        Some(sr) => (sr, false),
-        None => (partition(&m.polygon, other, pose).unwrap_or_else(|| SafeRegion::empty(other)), true),
-    };
+    let (safe_region, fell_back) = partition_or_other(&m.polygon, params.partition, pose);
     let graph = graph::region_graph(&safe_region, pose, &mode);
     Perception {
         pose,
@@ -235,19 +238,8 @@ impl Perception {
     pub fn with_margin(&self, l_sm: f64) -> Perception {
         let l_sm = if l_sm.is_finite() { l_sm.max(0.0) } else { 0.0 };
         let m = margin::apply_margin(&self.simplified, l_sm, self.scan.origin);
-        let primary = match (self.fell_back, self.safe_region.partition) {
-            (false, k) => k,
-            (true, PartitionKind::Convex) => PartitionKind::Polar,
-            (true, PartitionKind::Polar) => PartitionKind::Convex,
-        };
-        let other = match primary {
-            PartitionKind::Convex => PartitionKind::Polar,
-            PartitionKind::Polar => PartitionKind::Convex,
-        };
-        let (safe_region, fell_back) = match partition(&m.polygon, primary, self.pose) {
-            Some(sr) => (sr, false),
-            None => (partition(&m.polygon, other, self.pose).unwrap_or_else(|| SafeRegion::empty(other)), true),
-        };
+        let primary = if self.fell_back { self.safe_region.partition.other() } else { self.safe_region.partition };
+        let (safe_region, fell_back) = partition_or_other(&m.polygon, primary, self.pose);
         let graph = graph::region_graph(&safe_region, self.pose, &self.terminal_mode);
         Perception {
             pose: self.pose,

@@ -17,6 +17,14 @@ pub enum PartitionKind {
 }
 
 impl PartitionKind {
+    /// The other method (the fail-safe of Sec. 4.4).
+    pub fn other(self) -> Self {
+        match self {
+            PartitionKind::Convex => PartitionKind::Polar,
+            PartitionKind::Polar => PartitionKind::Convex,
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             PartitionKind::Convex => "convex",
