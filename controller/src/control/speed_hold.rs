@@ -14,6 +14,11 @@ pub struct SpeedHold {
     pub max: f64,
     /// Feed-forward added to the output (resistance at the set speed).
     pub feed_forward: f64,
+    /// Output per newton of longitudinal tire force, for the cornering feed-forward of
+    /// [`Self::update_cornering`] (the tire radius 0.55 m for a wheel torque; 0: none).
+    pub force_to_output: f64,
+    /// Total mass M_t [kg] (Table 6.1) of the cornering feed-forward.
+    pub mass: f64,
     integral: f64,
 }
 
@@ -25,38 +30,39 @@ impl SpeedHold {
         // Resistance at the set speed: drag 0.5 rho C_d A U^2 (C_d A 2.52 m^2) and rolling
         // resistance 0.015 M g, times the tire radius 0.55 m.
         let resistance = (0.5 * 1.225 * 2.52 * set_speed * set_speed + 0.015 * 2689.0 * 9.81) * 0.55;
-        Self { kp: 3000.0, ki: 750.0, min: -16_000.0, max: 12_000.0, feed_forward: resistance, integral: 0.0 }
+        Self { kp: 3000.0, ki: 750.0, min: -16_000.0, max: 12_000.0, feed_forward: resistance, force_to_output: 0.55, mass: 2689.0, integral: 0.0 }
     }
 
     /// Throttle/brake speed hold (powertrain mode): output in [-1, 1].
     pub fn pedal_mode() -> Self {
-        Self { kp: 0.5, ki: 0.1, min: -1.0, max: 1.0, feed_forward: 0.0, integral: 0.0 }
+        Self { kp: 0.5, ki: 0.1, min: -1.0, max: 1.0, feed_forward: 0.0, force_to_output: 0.0, mass: 2689.0, integral: 0.0 }
     }
 
     /// The command for speed error `set - measured` over a sample of `dt` seconds.
     pub fn update(&mut self, set: f64, measured: f64, dt: f64) -> f64 {
+        self.command(set, measured, 0.0, dt)
+    }
+
+    fn command(&mut self, set: f64, measured: f64, extra: f64, dt: f64) -> f64 {
+        let ff = self.feed_forward + extra;
         let e = set - measured;
-        let unsat = self.feed_forward + self.kp * e + self.ki * self.integral;
+        let unsat = ff + self.kp * e + self.ki * self.integral;
         // Conditional integration: do not wind up into a saturated output.
         if !((unsat >= self.max && e > 0.0) || (unsat <= self.min && e < 0.0)) {
             self.integral += e * dt;
         }
-        (self.feed_forward + self.kp * e + self.ki * self.integral).clamp(self.min, self.max)
+        (ff + self.kp * e + self.ki * self.integral).clamp(self.min, self.max)
     }
 
     /// [`Self::update`] with the cornering term of the longitudinal balance added to the
     /// feed-forward: at constant U, eq. (2.1) asks the tires for M_t (U' - V omega_z) = -M_t V
     /// omega_z on top of the resistance, the drag of the slip angles in a turn (about 1.3 kN
     /// at 30 m/s and a_y = 5 m/s^2). `v` [m/s] and `yaw_rate` [rad/s] are the measured body
-    /// states; `scale` converts that force into the output (the tire radius R_t = 0.55 m for
-    /// a wheel torque). Without it the integral catches the turn's drag late and the speed
-    /// overshoots by about 0.5 m/s at 30 m/s when the turn ends.
-    pub fn update_cornering(&mut self, set: f64, measured: f64, v: f64, yaw_rate: f64, scale: f64, dt: f64) -> f64 {
-        let base = self.feed_forward;
-        self.feed_forward = base - 2689.0 * v * yaw_rate * scale;
-        let out = self.update(set, measured, dt);
-        self.feed_forward = base;
-        out
+    /// states; `force_to_output` converts that force into the output. Without it the
+    /// integral catches the turn's drag late and the speed overshoots by about 0.5 m/s at
+    /// 30 m/s when the turn ends.
+    pub fn update_cornering(&mut self, set: f64, measured: f64, v: f64, yaw_rate: f64, dt: f64) -> f64 {
+        self.command(set, measured, -self.mass * v * yaw_rate * self.force_to_output, dt)
     }
 
     /// Split a [-1, 1] pedal command into (throttle, brake).
@@ -92,7 +98,7 @@ mod tests {
         let mut ff = SpeedHold::torque_mode(20.0);
         let mut u = 20.0;
         for _ in 0..4000 {
-            let tau = ff.update_cornering(20.0, u, v, yaw, r, 0.01);
+            let tau = ff.update_cornering(20.0, u, v, yaw, 0.01);
             u += 0.01 * (tau / r - (0.5 * 1.225 * 2.52 * u * u + 0.015 * m * 9.81) + m * v * yaw) / m;
         }
         assert!((u - 20.0).abs() < 1e-6 && ff.integral.abs() < 1e-6, "u {u}, integral {}", ff.integral);

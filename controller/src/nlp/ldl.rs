@@ -63,6 +63,21 @@ pub(crate) struct Ldl {
     t: Vec<f64>,
 }
 
+/// Count pivot `dk` in `inertia`; `None` (numerical failure) when it is not finite.
+fn record_pivot(inertia: &mut Inertia, dk: f64) -> Option<()> {
+    if !dk.is_finite() {
+        return None;
+    }
+    if dk > 0.0 {
+        inertia.pos += 1;
+    } else if dk < 0.0 {
+        inertia.neg += 1;
+    } else {
+        inertia.zero += 1;
+    }
+    Some(())
+}
+
 /// Marks a run in [`Ldl::ops`].
 const RUN: u32 = 1 << 31;
 
@@ -366,16 +381,7 @@ impl Ldl {
                     y[i as usize] += v;
                 }
             }
-            if !dk.is_finite() {
-                return None;
-            }
-            if dk > 0.0 {
-                inertia.pos += 1;
-            } else if dk < 0.0 {
-                inertia.neg += 1;
-            } else {
-                inertia.zero += 1;
-            }
+            record_pivot(&mut inertia, dk)?;
             d[k] = dk;
             dinv[k] = 1.0 / dk;
         }
@@ -412,16 +418,7 @@ impl Ldl {
                 dk -= l * yj;
                 lx[end] = l;
             }
-            if !dk.is_finite() {
-                return None;
-            }
-            if dk > 0.0 {
-                inertia.pos += 1;
-            } else if dk < 0.0 {
-                inertia.neg += 1;
-            } else {
-                inertia.zero += 1;
-            }
+            record_pivot(&mut inertia, dk)?;
             d[k] = dk;
             self.dinv[k] = 1.0 / dk;
         }

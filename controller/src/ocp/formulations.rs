@@ -49,14 +49,18 @@ pub struct Target {
     pub sigma: f64,
 }
 
+/// An angle difference wrapped to (-pi, pi] as in (5.16): atan2(sin e, cos e).
+fn wrapped<S: Scalar>(e: S) -> S {
+    e.sin().atan2(e.cos())
+}
+
 /// s_f / s_0 + w_psi psi_diff^2, eqs. (5.13)-(5.16); s_f smoothed as sqrt(d^2 + eps^2).
 fn distance_heading_cost<S: Scalar>(t: &Target, s0: f64, eps: f64, w_psi: f64, x: S, y: S, psi: S) -> S {
     let dx = -x + t.x;
     let dy = -y + t.y;
     let sf = (dx * dx + dy * dy + eps * eps).sqrt();
     let psi_trg = dy.atan2(dx); // (5.15)
-    let e = psi - psi_trg;
-    let diff = e.sin().atan2(e.cos()); // (5.16)
+    let diff = wrapped(psi - psi_trg); // (5.16)
     sf / s0 + diff * diff * w_psi
 }
 
@@ -173,8 +177,7 @@ impl OcpModel for ConstantSpeedOcp {
         if self.target.in_range {
             match self.target.heading {
                 Some(h) if self.w_heading_box > 0.0 => {
-                    let e = xf[2] - h;
-                    let diff = e.sin().atan2(e.cos());
+                    let diff = wrapped(xf[2] - h);
                     diff * diff * self.w_heading_box
                 }
                 _ => c(0.0),

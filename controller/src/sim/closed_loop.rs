@@ -214,10 +214,10 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         }
         let k = (((t - cmd_t0) / cfg.mpc.sample) + 1e-9).floor() as usize;
         steer = commands.get(k.min(commands.len().saturating_sub(1))).copied().unwrap_or(steer);
-        // The speed hold with the turn's drag fed forward (R_t = 0.55 m, Table 6.1): the
-        // thesis's controller ignored the steering and drifted 0.3 m/s; ours overshot 0.5 m/s
-        // at 30 m/s after long turns, enough to lift a wheel at delta_max.
-        let torque = hold.update_cornering(cfg.speed, o.u, o.v, o.yaw_rate, 0.55, cfg.dt);
+        // The speed hold with the turn's drag fed forward: the thesis's controller ignored the
+        // steering and drifted 0.3 m/s; ours overshot 0.5 m/s at 30 m/s after long turns,
+        // enough to lift a wheel at delta_max.
+        let torque = hold.update_cornering(cfg.speed, o.u, o.v, o.yaw_rate, cfg.dt);
         let inputs = PlantInputs { steering_angle: steer, drive_torque: torque, ..Default::default() };
         let o = *plant.step(&inputs, cfg.dt).with_context(|| format!("plant step at t = {t:.2} s"))?;
         let clearance = geometry::point_clearance(&obstacles, (o.x, o.y));
