@@ -1,8 +1,8 @@
 //! The constant-speed NLMPC in closed loop with the plant FMU (issue 6), the CI-sized
 //! subset of Chapter 5: test case 1 at 15, 20 and 25 m/s (at 20 m/s also with the
-//! interior-point solver) and its collision at 30 m/s with 100 m, test case 2 and test case 3
-//! (the full list with 10 m/s, 30 m/s with 140 m and the Table 5.4 weight sets:
-//! scripts/ch5-cases.sh). The per-solve
+//! interior-point solver), its collision at 30 m/s with 100 m and its success at 30 m/s with
+//! 140 m, test case 2 and test case 3 (the full list with 10 m/s and the Table 5.4 weight
+//! sets: scripts/ch5-cases.sh). The per-solve
 //! wall-time budget is lifted here so that the runs are deterministic on a loaded machine
 //! (the fail-safe on over-budget solves is exercised in the CLI runs).
 
@@ -28,6 +28,13 @@ fn config(name: &str, speed: f64, range: f64) -> RunConfig {
 
 fn check_success(name: &str, speed: f64, range: f64) -> closed_loop::RunResult {
     check_run(config(name, speed, range), true)
+}
+
+/// Test case 1 asks for the target's heading too (Sec. 5.3.1: "passes the target from the
+/// desired direction"): success, not only the target reached.
+fn check_heading(res: &closed_loop::RunResult) {
+    let s = &res.summary;
+    assert_eq!(s.outcome, Outcome::Success, "heading error {:?} deg: {s:?}", s.heading_error_deg);
 }
 
 /// Run, check that the target is reached collision free and within the steering bound, and
@@ -57,6 +64,7 @@ fn check_run(cfg: RunConfig, repeat: bool) -> closed_loop::RunResult {
 #[test]
 fn test_case_1_at_20_m_per_s_succeeds_and_writes_its_results() {
     let res = check_success("ch5-tc1", 20.0, 100.0);
+    check_heading(&res);
     let cfg = config("ch5-tc1", 20.0, 100.0);
     let dir = tempfile::tempdir().unwrap();
     results::write(&res, &cfg, dir.path()).unwrap();
@@ -78,12 +86,12 @@ fn test_case_1_at_20_m_per_s_succeeds_and_writes_its_results() {
 
 #[test]
 fn test_case_1_at_15_m_per_s_succeeds() {
-    check_success("ch5-tc1", 15.0, 100.0);
+    check_heading(&check_success("ch5-tc1", 15.0, 100.0));
 }
 
 #[test]
 fn test_case_1_at_25_m_per_s_succeeds() {
-    check_run(config("ch5-tc1", 25.0, 100.0), false);
+    check_heading(&check_run(config("ch5-tc1", 25.0, 100.0), false));
 }
 
 /// Sec. 5.3.1: at 30 m/s the 100 m LIDAR sees the second obstacle too late and the truck
@@ -98,6 +106,15 @@ fn test_case_1_at_30_m_per_s_with_100_m_hits_the_second_obstacle() {
     let last = res.samples.last().unwrap();
     assert!(last.out.y > 200.0 && last.out.y < 245.0, "the collision is at the second obstacle (y = 220-240 m): y = {}", last.out.y);
     assert!(s.max_abs_steering_deg <= cfg.mpc.delta_max.to_degrees() + 1e-9 && s.min_tire_load > 0.0);
+}
+
+/// Sec. 5.3.1, Fig. 5.7: with a 140 m LIDAR (T_p,max 4.7 s, T_e 0.31 s) the truck sees the
+/// second obstacle early enough at 30 m/s and passes the target with its heading.
+#[test]
+fn test_case_1_at_30_m_per_s_with_140_m_succeeds() {
+    let res = check_run(config("ch5-tc1", 30.0, 140.0), false);
+    check_heading(&res);
+    assert!((res.summary.prediction_horizon_max - 140.0 / 30.0).abs() < 1e-9);
 }
 
 /// Test case 2 (Sec. 5.3.2): the 50-obstacle field at 20 m/s, cost (5.12).
