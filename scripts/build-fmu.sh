@@ -82,7 +82,7 @@ with the parameter in the plant's source (<code>fmu-plant/src/params.rs</code>).
 out_dir = os.path.join(target_dir, "fmu")
 os.makedirs(out_dir, exist_ok=True)
 fmu = os.path.join(out_dir, f"{model_id}.fmu")
-tmp = fmu + ".tmp"
+tmp = f"{fmu}.{os.getpid()}.tmp"  # one per builder: parallel runs (ch5-robustness.sh) each replace atomically
 with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
     z.write(xml_path, "modelDescription.xml")
     z.write(library, f"binaries/{platform}/{model_id}.so")

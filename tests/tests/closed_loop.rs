@@ -144,6 +144,18 @@ fn test_case_1_at_20_m_per_s_succeeds_with_the_interior_point_solver() {
     assert_eq!(res.summary.nlp_solver, agv::nlp::NlpSolverKind::Ipm);
 }
 
+/// A steering limit the scenario states replaces the characterisation's delta_max(U_0):
+/// test case 3 runs with Table 5.3's 5.14 deg, test case 1 with the limits file's value.
+#[test]
+fn the_scenario_steering_limit_replaces_the_characterisation() {
+    let limits = Limits::default_hmmwv();
+    let tc3 = config("ch5-tc3", 15.0, 50.0);
+    assert!((tc3.mpc.delta_max.to_degrees() - 5.14).abs() < 1e-12, "{}", tc3.mpc.delta_max.to_degrees());
+    let tc1 = config("ch5-tc1", 15.0, 100.0);
+    assert_eq!(tc1.mpc.delta_max, limits.delta_max(15.0));
+    assert!(limits.delta_max(15.0).to_degrees() < 5.0, "the plant's own limit at 15 m/s is below Table 5.3's");
+}
+
 #[test]
 fn an_unknown_scenario_is_a_clear_error() {
     let e = format!("{:#}", Scenario::load("no-such-scenario").unwrap_err());

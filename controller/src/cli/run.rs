@@ -35,6 +35,10 @@ pub struct RunArgs {
     /// Maximum prediction horizon T_p,max [s] [default: R_LIDAR / U_0, eq. 5.27].
     #[arg(long)]
     pub horizon_max: Option<f64>,
+    /// Minimum prediction horizon T_p,min [s] (eq. 5.8) [default: 0.3 x T_p,max before
+    /// --horizon-max, at most T_p,max].
+    #[arg(long)]
+    pub horizon_min: Option<f64>,
     /// Execution horizon T_e [s] [default: T_p,max / 15, Table 5.2].
     #[arg(long)]
     pub execution: Option<f64>,
@@ -92,6 +96,10 @@ pub fn run(args: RunArgs) -> Result<()> {
         cfg.mpc.horizon_max = t;
         cfg.mpc.horizon_min = cfg.mpc.horizon_min.min(t);
         cfg.mpc.execution = (t / 15.0 / 0.01).round().max(1.0) * 0.01;
+    }
+    if let Some(t) = args.horizon_min {
+        anyhow::ensure!(t > 0.0 && t <= cfg.mpc.horizon_max, "--horizon-min must be positive and at most T_p,max = {:.3} s", cfg.mpc.horizon_max);
+        cfg.mpc.horizon_min = t;
     }
     if let Some(t) = args.execution {
         anyhow::ensure!(t >= 0.01, "--execution must be at least 0.01 s");

@@ -35,7 +35,7 @@
 //! partition = "convex"           # or "polar"
 //! speed_mode = "constant"        # or "variable" (terminal regions)
 //! reach_model = "two_dof"        # or "kinematic" (extreme trajectories)
-//! delta_max_deg = 3.18           # steering limit; default Table 5.2 at the speed
+//! delta_max_deg = 3.18           # steering limit; default delta_max(U_0) of the limits file
 //! wheelbase = 3.30               # m
 //! horizon_factor = 1.2           # fan length / R_LIDAR
 //!

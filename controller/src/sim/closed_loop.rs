@@ -50,7 +50,12 @@ impl RunConfig {
     pub fn new(scenario: Scenario, speed: Option<f64>, lidar_range: Option<f64>, limits: &Limits) -> Self {
         let speed = speed.unwrap_or(scenario.start.speed);
         let lidar_range = lidar_range.unwrap_or(scenario.lidar.range);
-        let mpc = MpcSettings::thesis(speed, lidar_range, limits);
+        let mut mpc = MpcSettings::thesis(speed, lidar_range, limits);
+        // A steering limit the scenario states (`[params] delta_max_deg`) replaces the
+        // characterisation's delta_max(U_0).
+        if let Some(d) = scenario.params.delta_max_deg {
+            mpc.delta_max = d.to_radians();
+        }
         let dist = ((scenario.target.x - scenario.start.x).powi(2) + (scenario.target.y - scenario.start.y).powi(2)).sqrt();
         Self {
             time_limit: 3.0 * dist / speed + 20.0,
@@ -100,6 +105,7 @@ pub struct Summary {
     pub speed: f64,
     pub lidar_range: f64,
     pub prediction_horizon_max: f64,
+    pub prediction_horizon_min: f64,
     pub execution_horizon: f64,
     pub delta_max_deg: f64,
     /// The NLP solver of the OCPs.
@@ -274,6 +280,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         speed: cfg.speed,
         lidar_range: cfg.lidar_range,
         prediction_horizon_max: cfg.mpc.horizon_max,
+        prediction_horizon_min: cfg.mpc.horizon_min,
         execution_horizon: cfg.mpc.execution,
         delta_max_deg: cfg.mpc.delta_max.to_degrees(),
         nlp_solver: cfg.mpc.nlp_solver,
