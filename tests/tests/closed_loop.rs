@@ -156,6 +156,43 @@ fn the_scenario_steering_limit_replaces_the_characterisation() {
     assert!(limits.delta_max(15.0).to_degrees() < 5.0, "the plant's own limit at 15 m/s is below Table 5.3's");
 }
 
+/// The four prediction models of Sec. 2.3.3 (linear or Pacejka tire, constant or varying axle
+/// loads) drive the same MPC: each plans its own steering once the first obstacle is in
+/// view (it is 100 m ahead at the start), and the summary says which model ran.
+#[test]
+fn the_mpc_runs_with_each_prediction_model_variant() {
+    use agv::models::LateralTire;
+    let fmu = plant_fmu();
+    let mut first_plans = Vec::new();
+    for (tire, load_transfer) in [(LateralTire::Pacejka, true), (LateralTire::Pacejka, false), (LateralTire::Linear, true), (LateralTire::Linear, false)] {
+        let mut cfg = config("ch5-tc1", 20.0, 100.0);
+        cfg.time_limit = 2.0;
+        (cfg.mpc.tire, cfg.mpc.load_transfer) = (tire, load_transfer);
+        let res = closed_loop::run(&fmu, &cfg).unwrap();
+        let s = &res.summary;
+        assert_eq!((s.mpc_tire, s.mpc_load_transfer), (tire, load_transfer));
+        assert_eq!(s.outcome, Outcome::Timeout, "{s:?}");
+        let first = res.plans.iter().find(|p| p.t >= 1.0).expect("a step after 1 s");
+        assert!(first.failsafe.is_none() && first.steering.len() > 20, "{tire:?}, load transfer {load_transfer}: {:?}", first.failsafe);
+        // The first obstacle covers the straight line: every model plans to steer right.
+        assert!(first.steering.iter().any(|d| *d < -0.005), "{tire:?}, {load_transfer}: {:?}", first.steering);
+        first_plans.push(first.steering.clone());
+    }
+    for i in 0..first_plans.len() {
+        for j in 0..i {
+            let d = first_plans[i].iter().zip(&first_plans[j]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(d > 1e-5, "variants {i} and {j} planned the same steering (max difference {d:e} rad)");
+        }
+    }
+    let json = serde_json::to_value(&closed_loop::run(&fmu, &{
+        let mut c = config("ch5-tc1", 20.0, 100.0);
+        c.time_limit = 0.5;
+        c.mpc.tire = LateralTire::Linear;
+        c
+    }).unwrap().summary).unwrap();
+    assert_eq!(json["mpc_tire"], "linear");
+}
+
 #[test]
 fn an_unknown_scenario_is_a_clear_error() {
     let e = format!("{:#}", Scenario::load("no-such-scenario").unwrap_err());

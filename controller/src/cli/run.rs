@@ -71,6 +71,13 @@ pub struct RunArgs {
     /// transfer.
     #[arg(long)]
     pub no_drag_load_transfer: bool,
+    /// Lateral tire of the prediction model: pacejka (Ch. 5) or linear (the Ch. 3 variant).
+    #[arg(long, value_enum, default_value_t = crate::models::LateralTire::Pacejka)]
+    pub mpc_tire: crate::models::LateralTire,
+    /// Predict with constant (static) axle loads (2.43)-(2.44) instead of the longitudinal
+    /// load transfer (2.47)-(2.48) (the Ch. 3 variant).
+    #[arg(long)]
+    pub constant_axle_loads: bool,
     /// NLP solver of the OCPs.
     #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Sqp)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
@@ -130,6 +137,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         cfg.mpc.sigma_plan = b;
     }
     cfg.mpc.drag_load_transfer = !args.no_drag_load_transfer;
+    cfg.mpc.tire = args.mpc_tire;
+    cfg.mpc.load_transfer = !args.constant_axle_loads;
     if let Some(w) = args.w_heading_box {
         anyhow::ensure!(w >= 0.0 && w.is_finite(), "--w-heading-box must be a non-negative number");
         cfg.mpc.w_heading_box = w;

@@ -54,7 +54,8 @@ impl PacejkaLateral {
 }
 
 /// Which lateral tire model the single-track models use for an axle (Sec. 2.3.3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
 pub enum LateralTire {
     /// F_y = C_alpha(F_z) alpha, eqs. (2.41)-(2.42), C_alpha the Magic Formula slope at the origin.
     Linear,

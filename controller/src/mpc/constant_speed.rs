@@ -78,6 +78,12 @@ pub struct Settings {
     /// ([`crate::models::VehicleParams::aero_transfer`]; default on, off is the thesis's
     /// model (2.47)-(2.48) exactly).
     pub drag_load_transfer: bool,
+    /// The prediction model's lateral tire (Sec. 2.3.3): the thesis's Ch. 5 model is
+    /// [`LateralTire::Pacejka`] (default); [`LateralTire::Linear`] is the Ch. 3 variant.
+    pub tire: crate::models::LateralTire,
+    /// Longitudinal load transfer in the prediction model's axle loads (2.47)-(2.48)
+    /// (default, the Ch. 5 model); off: the static loads (2.43)-(2.44), the Ch. 3 variant.
+    pub load_transfer: bool,
     /// Weight of the terminal heading term (psi(T_p) - psi_t)^2 while the target box (5.21)
     /// is active and the target has a heading (`ConstantSpeedOcp::w_heading_box`); 0 is the
     /// thesis's formulation. Default 1 (= w_psi).
@@ -111,6 +117,8 @@ impl Settings {
             least_violation_max: 0.0,
             reduced_margins: vec![2.0, 1.4, 1.2],
             drag_load_transfer: true,
+            tire: crate::models::LateralTire::Pacejka,
+            load_transfer: true,
             w_heading_box: 1.0,
         }
     }
@@ -299,6 +307,8 @@ impl ConstantSpeedMpc {
         let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.sigma_plan.min(s.sigma) };
         let mut model = ConstantSpeedOcp::new(s.speed, target, (st.x, st.y));
         (model.w_psi, model.w_cf, model.w_delta, model.w_dt) = (s.w_psi, s.w_cf, s.w_delta, s.w_dt);
+        model.vehicle.tire = s.tire;
+        model.vehicle.load_transfer = s.load_transfer;
         model.vehicle.aero_load_transfer = s.drag_load_transfer;
         model.w_heading_box = s.w_heading_box;
         let inf = f64::INFINITY;

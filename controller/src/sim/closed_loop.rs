@@ -114,6 +114,10 @@ pub struct Summary {
     pub weights: [f64; 4],
     /// The prediction model's axle loads include the drag's load transfer.
     pub drag_load_transfer: bool,
+    /// The prediction model's lateral tire (linear or pacejka).
+    pub mpc_tire: crate::models::LateralTire,
+    /// The prediction model's axle loads carry the longitudinal load transfer.
+    pub mpc_load_transfer: bool,
     /// Half-width of the terminal box the OCPs plan into [m].
     pub target_box: f64,
     /// The smaller safety margins of the fall-back [m].
@@ -285,6 +289,8 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         delta_max_deg: cfg.mpc.delta_max.to_degrees(),
         nlp_solver: cfg.mpc.nlp_solver,
         drag_load_transfer: cfg.mpc.drag_load_transfer,
+        mpc_tire: cfg.mpc.tire,
+        mpc_load_transfer: cfg.mpc.load_transfer,
         target_box: cfg.mpc.sigma_plan.min(cfg.mpc.sigma),
         fallback_margins: cfg.mpc.reduced_margins.clone(),
         w_heading_box: cfg.mpc.w_heading_box,
