@@ -65,6 +65,11 @@ fn check_run(cfg: RunConfig, repeat: bool) -> closed_loop::RunResult {
 fn test_case_1_at_20_m_per_s_succeeds_and_writes_its_results() {
     let res = check_success("ch5-tc1", 20.0, 100.0);
     check_heading(&res);
+    // With the target in range T_p,min drops to the time to the box: the last steps before the
+    // target still solve (they fell back to the previous plan when T_p,min asked for more).
+    let t_end = res.summary.time_to_target.unwrap();
+    let late: Vec<_> = res.plans.iter().filter(|p| p.t > t_end - 2.0 && p.failsafe.is_some()).map(|p| p.t).collect();
+    assert!(late.is_empty(), "fail-safe steps in the last 2 s: {late:?}");
     let cfg = config("ch5-tc1", 20.0, 100.0);
     let dir = tempfile::tempdir().unwrap();
     results::write(&res, &cfg, dir.path()).unwrap();
@@ -128,8 +133,8 @@ fn test_case_2_dense_field_at_20_m_per_s_succeeds() {
 #[test]
 fn test_case_3_double_lane_change_at_15_m_per_s_is_collision_free() {
     let mut cfg = config("ch5-tc3", 15.0, 50.0);
-    cfg.mpc.horizon_max = 3.0;
-    cfg.mpc.horizon_min = cfg.mpc.horizon_min.min(3.0);
+    cfg.mpc.set_horizon_max(3.0);
+    assert!((cfg.mpc.execution - 0.2).abs() < 1e-12);
     cfg.mpc.execution = 0.3;
     check_run(cfg, false);
 }

@@ -35,8 +35,8 @@ pub struct RunArgs {
     /// Maximum prediction horizon T_p,max [s] [default: R_LIDAR / U_0, eq. 5.27].
     #[arg(long)]
     pub horizon_max: Option<f64>,
-    /// Minimum prediction horizon T_p,min [s] (eq. 5.8) [default: 0.3 x T_p,max before
-    /// --horizon-max, at most T_p,max].
+    /// Minimum prediction horizon T_p,min [s] (eq. 5.8), at most T_p,max [default: 0.3 x
+    /// T_p,max].
     #[arg(long)]
     pub horizon_min: Option<f64>,
     /// Execution horizon T_e [s] [default: T_p,max / 15, Table 5.2].
@@ -100,9 +100,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     if let Some(t) = args.horizon_max {
         anyhow::ensure!(t > 0.0, "--horizon-max must be positive");
-        cfg.mpc.horizon_max = t;
-        cfg.mpc.horizon_min = cfg.mpc.horizon_min.min(t);
-        cfg.mpc.execution = (t / 15.0 / 0.01).round().max(1.0) * 0.01;
+        cfg.mpc.set_horizon_max(t);
     }
     if let Some(t) = args.horizon_min {
         anyhow::ensure!(t > 0.0 && t <= cfg.mpc.horizon_max, "--horizon-min must be positive and at most T_p,max = {:.3} s", cfg.mpc.horizon_max);

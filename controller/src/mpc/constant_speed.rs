@@ -19,7 +19,8 @@ pub struct Settings {
     pub speed: f64,
     /// Maximum prediction horizon T_p,max [s] (5.27).
     pub horizon_max: f64,
-    /// Minimum prediction horizon [s].
+    /// Minimum prediction horizon T_p,min [s] (5.8); with the target in range the MPC lowers it
+    /// to the time to the box. Default [`HORIZON_MIN_FRACTION`] T_p,max.
     pub horizon_min: f64,
     /// Execution horizon T_e [s] (a multiple of the plant's 0.01 s communication step).
     pub execution: f64,
@@ -90,16 +91,33 @@ pub struct Settings {
     pub w_heading_box: f64,
 }
 
+/// Default T_p,min / T_p,max. The thesis gives T_p,max only (Table 5.2). A low T_p,min lets a
+/// plan end anywhere in its terminal region, also right in front of an obstacle face nearest
+/// the target: a dead end the next steps cannot leave at speed (test case 1 with the target
+/// 500 m ahead drives into the first block at 15 m/s with 0.3 and passes with 0.6). 0.6 also
+/// runs the Ch. 5 cases 1.5-3x faster, but at 30 m/s with 100 m one LIDAR seed of five then
+/// avoids the collision the thesis reports, so 0.3 stays the default; `agv run --horizon-min`
+/// sets it (docs/ch5-results.md).
+pub const HORIZON_MIN_FRACTION: f64 = 0.3;
+
 impl Settings {
+    /// Set T_p,max, and with it T_p,min = [`HORIZON_MIN_FRACTION`] T_p,max and T_e = T_p,max / 15
+    /// (Table 5.2) rounded to the plant's 0.01 s step.
+    pub fn set_horizon_max(&mut self, tp: f64) {
+        self.horizon_max = tp;
+        self.horizon_min = HORIZON_MIN_FRACTION * tp;
+        self.execution = (tp / 15.0 / 0.01).round().max(1.0) * 0.01;
+    }
+
     /// Table 5.1/5.2 settings at speed `u0` with LIDAR range `r_lidar`, the steering limit
     /// from `limits`.
     pub fn thesis(u0: f64, r_lidar: f64, limits: &Limits) -> Self {
         let tp = r_lidar / u0;
-        Self {
+        let mut s = Self {
             speed: u0,
-            horizon_max: tp,
-            horizon_min: 0.3 * tp,
-            execution: (tp / 15.0 / 0.01).round().max(1.0) * 0.01,
+            horizon_max: 0.0, // set_horizon_max below
+            horizon_min: 0.0,
+            execution: 0.0,
             sample: 0.05,
             delta_max: limits.delta_max(u0),
             rate_max: 10f64.to_radians(),
@@ -120,7 +138,9 @@ impl Settings {
             tire: crate::models::LateralTire::Pacejka,
             load_transfer: true,
             w_heading_box: 1.0,
-        }
+        };
+        s.set_horizon_max(tp);
+        s
     }
 }
 
@@ -299,6 +319,19 @@ impl ConstantSpeedMpc {
         (best, infeasible)
     }
 
+    /// T_p,min of (5.8) for an OCP whose target is `dist` away: the setting, but with the
+    /// target in range at most the time to the near side of the box (5.21), so that the last
+    /// steps before the target do not ask for a plan longer than the way to it.
+    fn horizon_min_for(&self, dist: f64) -> f64 {
+        let s = &self.settings;
+        let mut tmin = s.horizon_min.min(s.horizon_max);
+        if dist <= self.r_lidar {
+            let sigma = s.sigma_plan.min(s.sigma);
+            tmin = tmin.min((dist - 2.0 * sigma).max(0.0) / s.speed);
+        }
+        tmin
+    }
+
     fn solve_one(&self, t: f64, st: &State, sr: &crate::perception::SafeRegion, seq: &[usize], terminal: usize) -> Solved {
         let s = &self.settings;
         let started = Instant::now();
@@ -336,7 +369,8 @@ impl ConstantSpeedMpc {
                     .constrain_end(true),
             );
         }
-        let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(s.horizon_min.min(s.horizon_max), s.horizon_max);
+        let tmin = self.horizon_min_for(dist);
+        let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(tmin, s.horizon_max);
         // Guess: the straight line through the centroids of the later regions, at U_0, with
         // the end point the terminal region's centroid pushed to the horizon's length.
         let mut way: Vec<(f64, f64)> = seq.iter().skip(1).map(|&ri| {
@@ -348,7 +382,7 @@ impl ConstantSpeedMpc {
             way.push(vertex_mean(&v));
         }
         let length: f64 = std::iter::once((st.x, st.y)).chain(way.iter().copied()).collect::<Vec<_>>().windows(2).map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt()).sum();
-        let t_guess = (length / s.speed).clamp(s.horizon_min.min(s.horizon_max), s.horizon_max);
+        let t_guess = (length / s.speed).clamp(tmin, s.horizon_max);
         let guess = ocp.model.polyline_guess(&x0, &way, vec![t_guess / n as f64; n]);
         let fail = |status: String, started: Instant| Solved {
             record: SolveRecord { t, terminal, regions: n, status, objective: f64::INFINITY, iterations: 0, solve_ms: started.elapsed().as_secs_f64() * 1e3 },
