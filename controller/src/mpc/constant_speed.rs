@@ -94,10 +94,9 @@ pub struct Settings {
 /// Default T_p,min / T_p,max. The thesis gives T_p,max only (Table 5.2). A low T_p,min lets a
 /// plan end anywhere in its terminal region, also right in front of an obstacle face nearest
 /// the target: a dead end the next steps cannot leave at speed (test case 1 with the target
-/// 500 m ahead drives into the first block at 15 m/s with 0.3 and passes with 0.6). 0.6 also
-/// runs the Ch. 5 cases 1.5-3x faster, but at 30 m/s with 100 m one LIDAR seed of five then
-/// avoids the collision the thesis reports, so 0.3 stays the default; `agv run --horizon-min`
-/// sets it (docs/ch5-results.md).
+/// 500 m ahead drives into the first block at 15 m/s with 0.3 and passes with 0.6). With 0.6,
+/// at 30 m/s with 100 m one LIDAR seed of five avoids the collision the thesis reports, so
+/// 0.3 stays the default; `agv run --horizon-min` sets it (docs/ch5-results.md).
 pub const HORIZON_MIN_FRACTION: f64 = 0.3;
 
 impl Settings {
