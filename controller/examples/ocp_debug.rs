@@ -3,10 +3,28 @@
 //! `ocp_debug ch5|ch6|bd3|warm INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
 //! (`QUIET=1` drops the per-iteration lines). `AGV_NLP=ipm` solves with the interior-point
 //! method instead of the SQP (`AGV_IPM_MU`, `AGV_IPM_KAPPA`, `AGV_IPM_PUSH` override its
-//! mu_init, kappa_mu and bound_push).
-use agv::nlp::{IpmSettings, IpmSolver, SqpSettings, SqpSolver, WarmStart};
+//! mu_init, kappa_mu and bound_push; `AGV_IPM_MU_STRATEGY`, `AGV_IPM_CORRECTOR` the barrier update).
+use agv::nlp::{IpmSettings, IpmSolver, MuOracle, MuStrategy, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
+
+/// `AGV_IPM_MU_STRATEGY=monotone|adaptive`, `AGV_IPM_CORRECTOR=0|1`, `AGV_IPM_ORACLE=probing|loqo`
+/// and `AGV_IPM_SAFEGUARD` override the barrier update's settings.
+fn ipm_strategy(d: IpmSettings) -> IpmSettings {
+    let mu_strategy = match std::env::var("AGV_IPM_MU_STRATEGY").as_deref() {
+        Ok("adaptive") => MuStrategy::Adaptive,
+        Ok("monotone") => MuStrategy::Monotone,
+        _ => d.mu_strategy,
+    };
+    let mehrotra_corrector = std::env::var("AGV_IPM_CORRECTOR").map(|v| v == "1").unwrap_or(d.mehrotra_corrector);
+    let mu_oracle = match std::env::var("AGV_IPM_ORACLE").as_deref() {
+        Ok("loqo") => MuOracle::Loqo,
+        Ok("probing") => MuOracle::Probing,
+        _ => d.mu_oracle,
+    };
+    let f = std::env::var("AGV_IPM_SAFEGUARD").ok().and_then(|v| v.parse().ok()).unwrap_or(d.adaptive_mu_safeguard_factor);
+    IpmSettings { mu_strategy, mehrotra_corrector, mu_oracle, adaptive_mu_safeguard_factor: f, ..d }
+}
 
 fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {
     let g = p.guess.clone();
@@ -27,7 +45,7 @@ fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {
             mu_init: env("AGV_IPM_MU", d.mu_init),
             kappa_mu: env("AGV_IPM_KAPPA", d.kappa_mu),
             bound_push: env("AGV_IPM_PUSH", d.bound_push),
-            ..d
+            ..ipm_strategy(d)
         };
         IpmSolver::new(s).solve(&tr, &warm)
     } else {
@@ -68,7 +86,7 @@ fn main() {
                     // AGV_IPM_PUSHW, AGV_IPM_MUW override bound_push_warm and mu_init_warm.
                     let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
                     let d = IpmSettings::default();
-                    let s = IpmSettings { verbose, bound_push_warm: env("AGV_IPM_PUSHW", d.bound_push_warm), mu_init_warm: env("AGV_IPM_MUW", d.mu_init_warm), ..d };
+                    let s = IpmSettings { verbose, bound_push_warm: env("AGV_IPM_PUSHW", d.bound_push_warm), mu_init_warm: env("AGV_IPM_MUW", d.mu_init_warm), ..ipm_strategy(d) };
                     IpmSolver::new(s).solve(tr, w)
                 } else {
                     SqpSolver::new(SqpSettings { verbose, ..settings.clone() }).solve(tr, w)

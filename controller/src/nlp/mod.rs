@@ -28,7 +28,7 @@ pub mod psd;
 pub mod qp;
 pub mod sqp;
 
-pub use ipm::{IpmSettings, IpmSettingsBuilder, IpmSolver};
+pub use ipm::{IpmSettings, IpmSettingsBuilder, IpmSolver, MuOracle, MuStrategy};
 pub use sqp::{SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStats, Status, WarmStart};
 
 /// Which NLP solver an OCP is handed to.

@@ -107,14 +107,40 @@ impl Side {
     }
     /// g plus the derivative of the barrier terms -mu ln(v - lo) - mu ln(hi - v) with
     /// respect to v (added term by term, so the rounding is that of the inline sums).
-    pub fn add_barrier_grad(&self, j: usize, v: f64, mu: f64, mut g: f64) -> f64 {
+    pub fn add_barrier_grad(&self, j: usize, v: f64, mu: f64, g: f64) -> f64 {
+        self.add_target_grad(j, v, mu, mu, g)
+    }
+    /// The same with a complementarity target per side (t = mu: the barrier gradient; the
+    /// predictor's 0 or the corrector's mu - dg dz otherwise).
+    pub fn add_target_grad(&self, j: usize, v: f64, t_lo: f64, t_hi: f64, mut g: f64) -> f64 {
         if self.has_lo[j] {
-            g -= mu / self.gap_lo(j, v);
+            g -= t_lo / self.gap_lo(j, v);
         }
         if self.has_hi[j] {
-            g += mu / self.gap_hi(j, v);
+            g += t_hi / self.gap_hi(j, v);
         }
         g
+    }
+    /// Sum and smallest of gap * z over the bounded sides after a step (alpha_p dv,
+    /// alpha_d dz), and the number of sides.
+    #[allow(clippy::too_many_arguments)]
+    pub fn complementarity_after(&self, v: &[f64], z_lo: &[f64], z_hi: &[f64], dv: &[f64], dz_lo: &[f64], dz_hi: &[f64], alpha_p: f64, alpha_d: f64) -> (f64, f64, usize) {
+        let (mut sum, mut min, mut count) = (0.0, f64::INFINITY, 0);
+        for j in 0..v.len() {
+            if self.has_lo[j] {
+                let w = (self.gap_lo(j, v[j]) + alpha_p * dv[j]) * (z_lo[j] + alpha_d * dz_lo[j]);
+                sum += w;
+                min = min.min(w);
+                count += 1;
+            }
+            if self.has_hi[j] {
+                let w = (self.gap_hi(j, v[j]) - alpha_p * dv[j]) * (z_hi[j] + alpha_d * dz_hi[j]);
+                sum += w;
+                min = min.min(w);
+                count += 1;
+            }
+        }
+        (sum, min, count)
     }
     /// The primal-dual barrier Hessian z_lo / (v - lo) + z_hi / (hi - v).
     pub fn sigma(&self, j: usize, v: f64, z_lo: f64, z_hi: f64) -> f64 {

@@ -13,12 +13,13 @@
 //! violation is above the acceptable level), and no NLP scaling (the OCPs are scaled by
 //! their formulations).
 
+mod barrier;
 mod bounds;
 mod filter;
 mod inertia;
 mod settings;
 
-pub use settings::{IpmSettings, IpmSettingsBuilder};
+pub use settings::{IpmSettings, IpmSettingsBuilder, MuOracle, MuStrategy};
 
 use super::kkt::Kkt;
 use super::sqp::{Residuals, SqpResult, SqpStats, Status, WarmStart};
@@ -211,8 +212,12 @@ impl IpmSolver {
         let mut infeasible_count = 0usize;
         let mut jt_lam = vec![0.0; n];
         let mut ctrial = vec![0.0; m];
-        let (mut dxf, mut ds, mut dlam) = (vec![0.0; n], vec![0.0; m], vec![0.0; m]);
-        let (mut dzl, mut dzu, mut dvl, mut dvu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+        let mut d = Step::new(n, m);
+        let mut aff = Step::new(n, m);
+        let mut targets = Targets::new(n, m);
+        let mut bar = barrier::Barrier::new(st.mu_strategy, st.adaptive_mu_safeguard_factor);
+        let rule = barrier::MonotoneRule { kappa_eps: KAPPA_EPS, kappa_mu: st.kappa_mu, theta_mu: st.theta_mu, mu_min, tau_min: st.tau_min };
+        let adaptive = st.mu_strategy == MuStrategy::Adaptive;
         let mut rhs = vec![0.0; nf + m];
         for iter in 0..=st.max_iter {
             stats.iterations = iter;
@@ -223,8 +228,8 @@ impl IpmSolver {
             let r = res.0;
             if st.verbose {
                 eprintln!(
-                    "ipm {iter:3} f={f:.10e} feas={:.2e} stat={:.2e} compl={:.2e} mu={mu:.1e} dw={:.1e}",
-                    r.feasibility, r.stationarity, r.complementarity, inertia.delta_w_last
+                    "ipm {iter:3} f={f:.10e} feas={:.2e} stat={:.2e} compl={:.2e} mu={mu:.1e} dw={:.1e}{}",
+                    r.feasibility, r.stationarity, r.complementarity, inertia.delta_w_last, if bar.is_free() { " free" } else { "" }
                 );
             }
             let sc = res.1;
@@ -247,17 +252,17 @@ impl IpmSolver {
             if start.elapsed().as_secs_f64() >= st.time_limit {
                 return finish(Status::TimeLimit, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
             }
-            // Barrier update (monotone, Sec. 2.1, eq. 7).
-            loop {
+            // Barrier update (barrier.rs: monotone, or the adaptive free/monotone modes).
+            let ((avg_compl, min_compl), q) = if adaptive {
+                (complementarity_along(&p, &d, 0.0, 0.0, &xb, &sb), kkt_quality(&p, &grad, &jt_lam, &c, &cl, &kind, &xb, &sb, &fixed))
+            } else {
+                ((0.0, 0.0), barrier::KktError::default())
+            };
+            let barrier_err = |mu: f64| {
                 let e_mu = residuals(&p, &grad, &jt_lam, &c, &cl, &kind, &xb, &sb, &fixed, mu);
-                let err = (e_mu.0.stationarity / e_mu.0.dual_scale).max(e_mu.0.feasibility).max(e_mu.0.complementarity / e_mu.1);
-                if err > KAPPA_EPS * mu || mu <= mu_min {
-                    break;
-                }
-                mu = mu_min.max((st.kappa_mu * mu).min(mu.powf(st.theta_mu)));
-                tau = st.tau_min.max(1.0 - mu);
-                filter.clear();
-            }
+                (e_mu.0.stationarity / e_mu.0.dual_scale).max(e_mu.0.feasibility).max(e_mu.0.complementarity / e_mu.1)
+            };
+            let decision = bar.update(&q, avg_compl, &mut mu, &mut tau, &mut filter, barrier_err, &rule);
             // Hessian and the primal-dual KKT system (eq. 13, slacks eliminated).
             let th = Instant::now();
             if nlp.eval_hess(&p.x, 1.0, &p.lam, &mut blocks).is_err() || !blocks.iter().all(|b| super::all_finite(b)) {
@@ -275,63 +280,65 @@ impl IpmSolver {
                 return finish(Status::NumericalFailure, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
             };
             stats.qp_iterations += attempt as u64;
-            // Right-hand side.
-            let mut rs = vec![0.0; m];
-            for (k, &j) in free_vars.iter().enumerate() {
-                rhs[k] = -xb.add_barrier_grad(j, p.x[j], mu, grad[j] + jt_lam[j]);
-            }
-            for i in 0..m {
-                rhs[nf + i] = match kind[i] {
-                    RowKind::Eq => -(c[i] - cl[i]),
-                    RowKind::Ineq => {
-                        let r = sb.add_barrier_grad(i, p.s[i], mu, -p.lam[i]);
-                        rs[i] = r;
-                        -(c[i] - p.s[i]) - r / (sig_s[i] + delta_w)
+            // Free mode: the affine-scaling predictor (targets 0) sets mu by Mehrotra's
+            // oracle; the corrector adds its second-order complementarity term
+            // (Nocedal, Wachter & Waltz 2009, Sec. 3.1; Mehrotra 1992).
+            let ctx = StepCtx { free_vars: &free_vars, kind: &kind, ineq: &ineq, xb: &xb, sb: &sb, cl: &cl, sig_s: &sig_s, delta_w };
+            let mut rhs0 = None;
+            if decision == barrier::Decision::Free {
+                let nlp_err = (r.stationarity / r.dual_scale).max(r.feasibility).max(r.complementarity / sc);
+                let need_aff = st.mu_oracle == MuOracle::Probing || st.mehrotra_corrector;
+                if need_aff {
+                    targets.fill(0.0);
+                    newton_step(&mut kkt, &ctx, &p, &grad, &jt_lam, &c, &targets, &mut rhs, &mut aff);
+                }
+                let sigma = match st.mu_oracle {
+                    MuOracle::Probing => {
+                        let (ap, ad) = step_lengths(1.0, &p, &aff, &xb, &sb);
+                        barrier::probing_sigma(avg_compl, complementarity_along(&p, &aff, ap, ad, &xb, &sb).0)
                     }
-                    RowKind::Free => 0.0,
+                    MuOracle::Loqo => barrier::loqo_sigma(avg_compl, min_compl),
                 };
+                bar.oracle(sigma, avg_compl, &q, nlp_err, &rule, &mut mu, &mut tau, &mut filter);
+                if st.mehrotra_corrector && delta_w == 0.0 {
+                    // The corrected step is kept where it does not raise the average
+                    // complementarity (IPOPT's corrector_compl_avrg_red_fact = 1).
+                    targets.corrector(mu, &aff, &xb, &sb);
+                    let r0 = newton_step(&mut kkt, &ctx, &p, &grad, &jt_lam, &c, &targets, &mut rhs, &mut d);
+                    let (ap, ad) = step_lengths(tau, &p, &d, &xb, &sb);
+                    if complementarity_along(&p, &d, ap, ad, &xb, &sb).0 <= avg_compl {
+                        rhs0 = Some(r0);
+                    }
+                }
             }
-            let rhs0 = rhs.clone();
-            kkt.solve(&mut rhs);
-            refine(&mut kkt, &rhs0, &mut rhs);
+            if rhs0.is_none() {
+                targets.fill(mu);
+            }
+            let rhs0 = match rhs0 {
+                Some(r0) => r0,
+                None => newton_step(&mut kkt, &ctx, &p, &grad, &jt_lam, &c, &targets, &mut rhs, &mut d),
+            };
             stats.time_qp += tq.elapsed().as_secs_f64();
-            // Recover the full step.
-            dxf.fill(0.0);
-            for (k, &j) in free_vars.iter().enumerate() {
-                dxf[j] = rhs[k];
-            }
-            for i in 0..m {
-                dlam[i] = if kind[i] == RowKind::Free { 0.0 } else { rhs[nf + i] };
-                ds[i] = if ineq[i] { (dlam[i] - rs[i]) / (sig_s[i] + delta_w) } else { 0.0 };
-            }
-            for j in 0..n {
-                dzl[j] = if xb.has_lo[j] { (mu - p.zl[j] * xb.gap_lo(j, p.x[j]) - p.zl[j] * dxf[j]) / xb.gap_lo(j, p.x[j]) } else { 0.0 };
-                dzu[j] = if xb.has_hi[j] { (mu - p.zu[j] * xb.gap_hi(j, p.x[j]) + p.zu[j] * dxf[j]) / xb.gap_hi(j, p.x[j]) } else { 0.0 };
-            }
-            for i in 0..m {
-                dvl[i] = if sb.has_lo[i] { (mu - p.vl[i] * sb.gap_lo(i, p.s[i]) - p.vl[i] * ds[i]) / sb.gap_lo(i, p.s[i]) } else { 0.0 };
-                dvu[i] = if sb.has_hi[i] { (mu - p.vu[i] * sb.gap_hi(i, p.s[i]) + p.vu[i] * ds[i]) / sb.gap_hi(i, p.s[i]) } else { 0.0 };
-            }
-            if !super::all_finite(&dxf) || !super::all_finite(&ds) || !super::all_finite(&dlam) {
+            if !super::all_finite(&d.dx) || !super::all_finite(&d.ds) || !super::all_finite(&d.dlam) {
                 return finish(Status::NumericalFailure, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
             }
             // Fraction to the boundary (eqs 15, 16).
-            let alpha_max = fraction_to_boundary(tau, &p.x, &dxf, &xb.lo, &xb.hi, &xb.has_lo, &xb.has_hi)
-                .min(fraction_to_boundary(tau, &p.s, &ds, &sb.lo, &sb.hi, &sb.has_lo, &sb.has_hi));
-            let alpha_z = mult_fraction(tau, &p.zl, &dzl, &xb.has_lo)
-                .min(mult_fraction(tau, &p.zu, &dzu, &xb.has_hi))
-                .min(mult_fraction(tau, &p.vl, &dvl, &sb.has_lo))
-                .min(mult_fraction(tau, &p.vu, &dvu, &sb.has_hi));
+            let alpha_max = fraction_to_boundary(tau, &p.x, &d.dx, &xb.lo, &xb.hi, &xb.has_lo, &xb.has_hi)
+                .min(fraction_to_boundary(tau, &p.s, &d.ds, &sb.lo, &sb.hi, &sb.has_lo, &sb.has_hi));
+            let alpha_z = mult_fraction(tau, &p.zl, &d.dzl, &xb.has_lo)
+                .min(mult_fraction(tau, &p.zu, &d.dzu, &xb.has_hi))
+                .min(mult_fraction(tau, &p.vl, &d.dvl, &sb.has_lo))
+                .min(mult_fraction(tau, &p.vu, &d.dvu, &sb.has_hi));
             // Filter line search (Sec. 2.3).
             let te = Instant::now();
             let theta = theta_of(&c, &p.s);
             let phi = barrier(f, &p.x, &p.s, mu);
             let mut gphi_d = 0.0;
             for j in 0..n {
-                gphi_d += xb.add_barrier_grad(j, p.x[j], mu, grad[j]) * dxf[j];
+                gphi_d += xb.add_barrier_grad(j, p.x[j], mu, grad[j]) * d.dx[j];
             }
             for i in 0..m {
-                gphi_d += sb.add_barrier_grad(i, p.s[i], mu, 0.0) * ds[i];
+                gphi_d += sb.add_barrier_grad(i, p.s[i], mu, 0.0) * d.ds[i];
             }
             let alpha_min = {
                 let mut a = GAMMA_THETA;
@@ -350,10 +357,10 @@ impl IpmSolver {
             let mut first = true;
             while alpha >= alpha_min.min(alpha_max) && accepted.is_none() {
                 for j in 0..n {
-                    xt[j] = p.x[j] + alpha * dxf[j];
+                    xt[j] = p.x[j] + alpha * d.dx[j];
                 }
                 for i in 0..m {
-                    stt[i] = p.s[i] + alpha * ds[i];
+                    stt[i] = p.s[i] + alpha * d.ds[i];
                 }
                 let trial = nlp.eval(&xt, &mut ctrial).ok();
                 if let Some(ft) = trial {
@@ -368,8 +375,8 @@ impl IpmSolver {
                     // violation (Sec. 2.4).
                     if first && theta_t >= theta && st.max_soc > 0 {
                         if let Some(acc) = self.second_order_correction(
-                            nlp, &mut kkt, &p, &dxf, &ds, alpha, &c, &cl, &kind, &ineq, &xb, &sb, &free_vars, &sig_s, delta_w, tau,
-                            theta, phi, gphi_d, theta_min, theta_max, &filter, mu, &rhs0, &barrier, &theta_of, &mut stats,
+                            nlp, &mut kkt, &p, &d.dx, &d.ds, alpha, &c, &cl, &kind, &ineq, &xb, &sb, &free_vars, &sig_s, delta_w, tau,
+                            theta, phi, gphi_d, theta_min, theta_max, &filter, mu, &rhs0, &d.rs, &barrier, &theta_of, &mut stats,
                         ) {
                             accepted = Some(acc);
                             break;
@@ -416,15 +423,15 @@ impl IpmSolver {
             p.x = xn;
             p.s = sn;
             for i in 0..m {
-                p.lam[i] += alpha * dlam[i];
+                p.lam[i] += alpha * d.dlam[i];
             }
             for j in 0..n {
-                p.zl[j] += alpha_z * dzl[j];
-                p.zu[j] += alpha_z * dzu[j];
+                p.zl[j] += alpha_z * d.dzl[j];
+                p.zu[j] += alpha_z * d.dzu[j];
             }
             for i in 0..m {
-                p.vl[i] += alpha_z * dvl[i];
-                p.vu[i] += alpha_z * dvu[i];
+                p.vl[i] += alpha_z * d.dvl[i];
+                p.vu[i] += alpha_z * d.dvu[i];
             }
             // Keep the primal-dual Hessian close to the primal one (eq. 16).
             for j in 0..n {
@@ -485,6 +492,7 @@ impl IpmSolver {
         filter: &[(f64, f64)],
         mu: f64,
         rhs0: &[f64],
+        rs: &[f64],
         barrier: &dyn Fn(f64, &[f64], &[f64], f64) -> f64,
         theta_of: &dyn Fn(&[f64], &[f64]) -> f64,
         stats: &mut SqpStats,
@@ -512,16 +520,12 @@ impl IpmSolver {
                     RowKind::Free => 0.0,
                 };
             }
+            // `rs`: the slack rows' barrier gradients of the step's right-hand side `rhs0`.
             let mut rhs = rhs0.to_vec();
-            let mut rs = vec![0.0; m];
             for i in 0..m {
                 match kind[i] {
                     RowKind::Eq => rhs[nf + i] = -csoc[i],
-                    RowKind::Ineq => {
-                        let r = sb.add_barrier_grad(i, p.s[i], mu, -p.lam[i]);
-                        rs[i] = r;
-                        rhs[nf + i] = -csoc[i] - r / (sig_s[i] + delta_w);
-                    }
+                    RowKind::Ineq => rhs[nf + i] = -csoc[i] - rs[i] / (sig_s[i] + delta_w),
                     RowKind::Free => {}
                 }
             }
@@ -569,6 +573,191 @@ fn jt_lambda(structure: &[(usize, usize)], jac: &[f64], kind: &[RowKind], lam: &
 /// The Jacobian values with the rows of unbounded constraints zeroed.
 fn masked_jac(jac: &[f64], structure: &[(usize, usize)], kind: &[RowKind]) -> Vec<f64> {
     jac.iter().zip(structure).map(|(&v, &(i, _))| if kind[i] == RowKind::Free { 0.0 } else { v }).collect()
+}
+
+/// Complementarity targets per bounded side (x lower/upper, slack lower/upper): mu for the
+/// barrier problem's Newton step, 0 for the affine-scaling predictor, mu - dg_aff dz_aff for
+/// Mehrotra's corrector.
+struct Targets {
+    xl: Vec<f64>,
+    xu: Vec<f64>,
+    sl: Vec<f64>,
+    su: Vec<f64>,
+}
+
+impl Targets {
+    fn new(n: usize, m: usize) -> Self {
+        Self { xl: vec![0.0; n], xu: vec![0.0; n], sl: vec![0.0; m], su: vec![0.0; m] }
+    }
+    fn fill(&mut self, mu: f64) {
+        for v in [&mut self.xl, &mut self.xu, &mut self.sl, &mut self.su] {
+            v.fill(mu);
+        }
+    }
+    /// Mehrotra's corrector (Nocedal & Wright, Numerical Optimization, 2nd ed., eq. 14.35
+    /// with the NLP's gaps): (g + dg)(z + dz) = mu linearised with the predictor's dg dz.
+    fn corrector(&mut self, mu: f64, aff: &Step, xb: &Side, sb: &Side) {
+        for j in 0..self.xl.len() {
+            self.xl[j] = if xb.has_lo[j] { mu - aff.dx[j] * aff.dzl[j] } else { mu };
+            self.xu[j] = if xb.has_hi[j] { mu + aff.dx[j] * aff.dzu[j] } else { mu };
+        }
+        for i in 0..self.sl.len() {
+            self.sl[i] = if sb.has_lo[i] { mu - aff.ds[i] * aff.dvl[i] } else { mu };
+            self.su[i] = if sb.has_hi[i] { mu + aff.ds[i] * aff.dvu[i] } else { mu };
+        }
+    }
+}
+
+/// A primal-dual step, and the slack rows' barrier gradients of its right-hand side.
+struct Step {
+    dx: Vec<f64>,
+    ds: Vec<f64>,
+    dlam: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+    dvl: Vec<f64>,
+    dvu: Vec<f64>,
+    rs: Vec<f64>,
+}
+
+impl Step {
+    fn new(n: usize, m: usize) -> Self {
+        Self { dx: vec![0.0; n], ds: vec![0.0; m], dlam: vec![0.0; m], dzl: vec![0.0; n], dzu: vec![0.0; n], dvl: vec![0.0; m], dvu: vec![0.0; m], rs: vec![0.0; m] }
+    }
+}
+
+/// What a step needs of the problem's structure beyond the iterate.
+struct StepCtx<'a> {
+    free_vars: &'a [usize],
+    kind: &'a [RowKind],
+    ineq: &'a [bool],
+    xb: &'a Side,
+    sb: &'a Side,
+    cl: &'a [f64],
+    sig_s: &'a [f64],
+    delta_w: f64,
+}
+
+/// The primal-dual step (eq. 13, slacks and bound multipliers eliminated) for the
+/// complementarity targets `t` on the factorised KKT matrix, with iterative refinement.
+/// Returns the right-hand side (for the second-order corrections).
+#[allow(clippy::too_many_arguments)]
+fn newton_step(kkt: &mut Kkt, cx: &StepCtx, p: &Point, grad: &[f64], jt_lam: &[f64], c: &[f64], t: &Targets, rhs: &mut [f64], d: &mut Step) -> Vec<f64> {
+    let (n, m, nf) = (p.x.len(), c.len(), cx.free_vars.len());
+    let (xb, sb) = (cx.xb, cx.sb);
+    for (k, &j) in cx.free_vars.iter().enumerate() {
+        rhs[k] = -xb.add_target_grad(j, p.x[j], t.xl[j], t.xu[j], grad[j] + jt_lam[j]);
+    }
+    for i in 0..m {
+        d.rs[i] = 0.0;
+        rhs[nf + i] = match cx.kind[i] {
+            RowKind::Eq => -(c[i] - cx.cl[i]),
+            RowKind::Ineq => {
+                let r = sb.add_target_grad(i, p.s[i], t.sl[i], t.su[i], -p.lam[i]);
+                d.rs[i] = r;
+                -(c[i] - p.s[i]) - r / (cx.sig_s[i] + cx.delta_w)
+            }
+            RowKind::Free => 0.0,
+        };
+    }
+    let rhs0 = rhs.to_vec();
+    kkt.solve(rhs);
+    refine(kkt, &rhs0, rhs);
+    d.dx.fill(0.0);
+    for (k, &j) in cx.free_vars.iter().enumerate() {
+        d.dx[j] = rhs[k];
+    }
+    for i in 0..m {
+        d.dlam[i] = if cx.kind[i] == RowKind::Free { 0.0 } else { rhs[nf + i] };
+        d.ds[i] = if cx.ineq[i] { (d.dlam[i] - d.rs[i]) / (cx.sig_s[i] + cx.delta_w) } else { 0.0 };
+    }
+    for j in 0..n {
+        d.dzl[j] = if xb.has_lo[j] { (t.xl[j] - p.zl[j] * xb.gap_lo(j, p.x[j]) - p.zl[j] * d.dx[j]) / xb.gap_lo(j, p.x[j]) } else { 0.0 };
+        d.dzu[j] = if xb.has_hi[j] { (t.xu[j] - p.zu[j] * xb.gap_hi(j, p.x[j]) + p.zu[j] * d.dx[j]) / xb.gap_hi(j, p.x[j]) } else { 0.0 };
+    }
+    for i in 0..m {
+        d.dvl[i] = if sb.has_lo[i] { (t.sl[i] - p.vl[i] * sb.gap_lo(i, p.s[i]) - p.vl[i] * d.ds[i]) / sb.gap_lo(i, p.s[i]) } else { 0.0 };
+        d.dvu[i] = if sb.has_hi[i] { (t.su[i] - p.vu[i] * sb.gap_hi(i, p.s[i]) + p.vu[i] * d.ds[i]) / sb.gap_hi(i, p.s[i]) } else { 0.0 };
+    }
+    rhs0
+}
+
+/// The average and the smallest complementarity gap * z over all bounded sides after the
+/// step (alpha_p, alpha_d) along `d` (alphas 0: at the current point).
+fn complementarity_along(p: &Point, d: &Step, alpha_p: f64, alpha_d: f64, xb: &Side, sb: &Side) -> (f64, f64) {
+    let (sx, mx, nx) = xb.complementarity_after(&p.x, &p.zl, &p.zu, &d.dx, &d.dzl, &d.dzu, alpha_p, alpha_d);
+    let (ss, ms, ns) = sb.complementarity_after(&p.s, &p.vl, &p.vu, &d.ds, &d.dvl, &d.dvu, alpha_p, alpha_d);
+    if nx + ns > 0 { ((sx + ss) / (nx + ns) as f64, mx.min(ms)) } else { (0.0, 0.0) }
+}
+
+/// The primal and dual step lengths to the boundary with fraction `tau` (eqs 15, 16).
+fn step_lengths(tau: f64, p: &Point, d: &Step, xb: &Side, sb: &Side) -> (f64, f64) {
+    let ap = fraction_to_boundary(tau, &p.x, &d.dx, &xb.lo, &xb.hi, &xb.has_lo, &xb.has_hi)
+        .min(fraction_to_boundary(tau, &p.s, &d.ds, &sb.lo, &sb.hi, &sb.has_lo, &sb.has_hi));
+    let ad = mult_fraction(tau, &p.zl, &d.dzl, &xb.has_lo)
+        .min(mult_fraction(tau, &p.zu, &d.dzu, &xb.has_hi))
+        .min(mult_fraction(tau, &p.vl, &d.dvl, &sb.has_lo))
+        .min(mult_fraction(tau, &p.vu, &d.dvu, &sb.has_hi));
+    (ap, ad)
+}
+
+/// The primal-dual KKT error of the adaptive mode switch (Nocedal, Wachter & Waltz 2009,
+/// Sec. 4, IPOPT's quality_function_pd_system with its default 2-norm squared): the squared
+/// 2-norms of the dual and primal infeasibility and of the complementarity (mu = 0), each over
+/// its dimension; and the mean absolute dual and primal infeasibility (for the safeguard).
+#[allow(clippy::too_many_arguments)]
+fn kkt_quality(p: &Point, grad: &[f64], jt_lam: &[f64], c: &[f64], cl: &[f64], kind: &[RowKind], xb: &Side, sb: &Side, fixed: &[bool]) -> barrier::KktError {
+    let (n, m) = (p.x.len(), c.len());
+    let (mut dual, mut nd, mut prim, mut np, mut comp, mut nc) = (0.0, 0usize, 0.0, 0usize, 0.0, 0usize);
+    let (mut dual1, mut prim1) = (0.0, 0.0);
+    for j in 0..n {
+        if !fixed[j] {
+            let r = grad[j] + jt_lam[j] - p.zl[j] + p.zu[j];
+            dual += r * r;
+            dual1 += r.abs();
+            nd += 1;
+        }
+        if xb.has_lo[j] {
+            let v = xb.gap_lo(j, p.x[j]) * p.zl[j];
+            comp += v * v;
+            nc += 1;
+        }
+        if xb.has_hi[j] {
+            let v = xb.gap_hi(j, p.x[j]) * p.zu[j];
+            comp += v * v;
+            nc += 1;
+        }
+    }
+    for i in 0..m {
+        match kind[i] {
+            RowKind::Eq => {
+                prim += (c[i] - cl[i]).powi(2);
+                prim1 += (c[i] - cl[i]).abs();
+                np += 1;
+            }
+            RowKind::Ineq => {
+                prim += (c[i] - p.s[i]).powi(2);
+                prim1 += (c[i] - p.s[i]).abs();
+                np += 1;
+                dual += (-p.lam[i] - p.vl[i] + p.vu[i]).powi(2);
+                dual1 += (-p.lam[i] - p.vl[i] + p.vu[i]).abs();
+                nd += 1;
+            }
+            RowKind::Free => {}
+        }
+        if sb.has_lo[i] {
+            let v = sb.gap_lo(i, p.s[i]) * p.vl[i];
+            comp += v * v;
+            nc += 1;
+        }
+        if sb.has_hi[i] {
+            let v = sb.gap_hi(i, p.s[i]) * p.vu[i];
+            comp += v * v;
+            nc += 1;
+        }
+    }
+    let (nd, np, nc) = (nd.max(1) as f64, np.max(1) as f64, nc.max(1) as f64);
+    barrier::KktError { quality: dual / nd + prim / np + comp / nc, dual: dual1 / nd, primal: prim1 / np }
 }
 
 /// Iterative refinement of a KKT solve: up to two corrections while they help.

@@ -27,7 +27,21 @@ pub struct IpmSettings {
     /// start's mean complementarity clipped to this range (defaults 1e-4, 1e-8).
     pub mu_init_warm: f64,
     pub mu_warm_min: f64,
-    /// Barrier decrease: mu <- max(mu_min, min(kappa_mu mu, mu^theta_mu)) (defaults 0.2, 1.5).
+    /// The barrier parameter's update (default [`MuStrategy::Monotone`]).
+    pub mu_strategy: MuStrategy,
+    /// With [`MuStrategy::Adaptive`], in the free mode: Mehrotra's corrector, the second-order
+    /// complementarity term of the affine-scaling predictor in the step's right-hand side
+    /// (one more back-solve on the same factorisation; skipped when the iteration needed an
+    /// inertia correction, as IPOPT's skip_corr_if_neg_curv). Default false.
+    pub mehrotra_corrector: bool,
+    /// The free mode's oracle for mu (default [`MuOracle::Probing`]).
+    pub mu_oracle: MuOracle,
+    /// Lower safeguard of the adaptive mu: this factor times the larger of the dual and
+    /// primal infeasibility relative to the first iterate's (IPOPT's
+    /// adaptive_mu_safeguard_factor; default 0, off, as IPOPT's).
+    pub adaptive_mu_safeguard_factor: f64,
+    /// Barrier decrease of the monotone rule: mu <- max(mu_min, min(kappa_mu mu,
+    /// mu^theta_mu)) (defaults 0.2, 1.5).
     pub kappa_mu: f64,
     pub theta_mu: f64,
     /// Smallest fraction-to-the-boundary parameter tau (default 0.99).
@@ -62,6 +76,10 @@ impl Default for IpmSettings {
             mu_init: 0.1,
             mu_init_warm: 1e-4,
             mu_warm_min: 1e-8,
+            mu_strategy: MuStrategy::Monotone,
+            mehrotra_corrector: false,
+            mu_oracle: MuOracle::Probing,
+            adaptive_mu_safeguard_factor: 0.0,
             kappa_mu: 0.2,
             theta_mu: 1.5,
             tau_min: 0.99,
@@ -73,6 +91,27 @@ impl Default for IpmSettings {
             verbose: false,
         }
     }
+}
+
+/// How the interior point updates its barrier parameter (`nlp/ipm/barrier.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MuStrategy {
+    /// Fiacco-McCormick: mu fixed until the barrier problem is solved to kappa_eps mu, then
+    /// decreased (Wachter & Biegler 2006, Sec. 2.1; IPOPT's `mu_strategy monotone`).
+    Monotone,
+    /// Free mode with Mehrotra's probing oracle, monotone mode where the KKT error stops
+    /// decreasing (Nocedal, Wachter & Waltz 2009; IPOPT's `mu_strategy adaptive`).
+    Adaptive,
+}
+
+/// The free mode's rule for mu (`nlp/ipm/barrier.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MuOracle {
+    /// Mehrotra's probing: sigma = (mu_aff / mu_avg)^3 from an affine-scaling predictor on
+    /// the same factorisation (one more back-solve).
+    Probing,
+    /// LOQO's rule from the spread of the complementarity products (no extra solve).
+    Loqo,
 }
 
 impl IpmSettings {
@@ -93,6 +132,6 @@ pub struct IpmSettingsBuilder(IpmSettings);
 
 settings_builder!(IpmSettingsBuilder => IpmSettings { max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
-    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64, mu_warm_min: f64,
+    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64, mu_warm_min: f64, mu_strategy: MuStrategy, mehrotra_corrector: bool, mu_oracle: MuOracle, adaptive_mu_safeguard_factor: f64,
     kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
     constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool });
