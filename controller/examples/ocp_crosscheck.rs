@@ -13,7 +13,7 @@
 //!
 //! Usage: `ocp_crosscheck --out DIR [--repeats K] [--linsolver qdldl|faer|auto]`
 
-use agv::nlp::{IpmSettings, IpmSolver, Nlp, SqpSettings, SqpSolver, WarmStart};
+use agv::nlp::{IpmSettings, IpmSolver, MuStrategy, Nlp, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
 use anyhow::{bail, Context, Result};
@@ -145,7 +145,16 @@ fn main() -> Result<()> {
     // anyway); the interior-point method with complementarity and stationarity at 1e-8, since
     // its objective is off by about the final barrier parameter times the bound count.
     let mut settings = SqpSettings::default();
-    let ipm = IpmSettings { tol_stationarity: 1e-8, tol_complementarity: 1e-8, ..IpmSettings::default() };
+    let mut ipm = IpmSettings { tol_stationarity: 1e-8, tol_complementarity: 1e-8, ..IpmSettings::default() };
+    // AGV_IPM_MU_STRATEGY=monotone|adaptive and AGV_IPM_SAFEGUARD override the barrier update.
+    match std::env::var("AGV_IPM_MU_STRATEGY").as_deref() {
+        Ok("adaptive") => ipm.mu_strategy = MuStrategy::Adaptive,
+        Ok("monotone") => ipm.mu_strategy = MuStrategy::Monotone,
+        _ => {}
+    }
+    if let Some(f) = std::env::var("AGV_IPM_SAFEGUARD").ok().and_then(|v| v.parse().ok()) {
+        ipm.adaptive_mu_safeguard_factor = f;
+    }
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {

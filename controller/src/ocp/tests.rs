@@ -373,3 +373,29 @@ fn ipm_vehicle_problems_solve_and_agree_with_the_sqp() {
     assert!(r2.stats.iterations <= 10, "{}", r2.stats.iterations);
     assert!((r2.objective - rs.objective).abs() < 1e-6 * rs.objective.abs(), "{} vs {}", r2.objective, rs.objective);
 }
+
+/// The adaptive barrier update (a setting, not the default) on the same problems: converged
+/// where the monotone rule converges, and infeasible problems still reported quickly.
+#[test]
+fn ipm_adaptive_barrier_update_solves_and_reports_infeasibility() {
+    use crate::nlp::{MuOracle, MuStrategy};
+    for (oracle, corrector) in [(MuOracle::Probing, false), (MuOracle::Loqo, false), (MuOracle::Probing, true)] {
+        let s = IpmSettings { mu_strategy: MuStrategy::Adaptive, mu_oracle: oracle, mehrotra_corrector: corrector, ..IpmSettings::default() };
+        fn run<M: OcpModel>(p: Problem<M>, s: &IpmSettings) -> (f64, crate::nlp::sqp::SqpResult) {
+            let tr = Transcription::new(p.ocp).expect("transcription");
+            let x0 = tr.initial_point(&p.guess).expect("guess");
+            let r = IpmSolver::new(s.clone()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+            (max_violation(&tr, &r.x), r)
+        }
+        let (viol, r) = run(catalog::bryson_denham(3, 4), &s);
+        assert_eq!(r.status, Status::Converged, "{oracle:?} {corrector}: {:?}", r.stats);
+        // The objective is off by about the final complementarity times the bound count:
+        // 1.7e-6 here with the probing oracle (the monotone rule's test asks for 1e-6).
+        assert!((r.objective - 4.0).abs() < 1e-5 && viol < 1e-8, "J = {}", r.objective);
+        let t0 = Instant::now();
+        let (_, r) = run(catalog::infeasible_double_integrator(), &s);
+        assert_eq!(r.status, Status::Infeasible, "{oracle:?} {corrector}: {:?}", r.stats);
+        assert!(r.stats.iterations <= 60, "{} iterations", r.stats.iterations);
+        assert!(t0.elapsed().as_secs_f64() < 2.0);
+    }
+}
