@@ -146,10 +146,16 @@ fn main() -> Result<()> {
     // its objective is off by about the final barrier parameter times the bound count.
     let mut settings = SqpSettings::default();
     let mut ipm = IpmSettings { tol_stationarity: 1e-8, tol_complementarity: 1e-8, ..IpmSettings::default() };
-    // AGV_IPM_MU_STRATEGY=monotone|adaptive and AGV_IPM_SAFEGUARD override the barrier update.
+    // AGV_IPM_MU_STRATEGY=monotone|adaptive (AGV_IPM_MU_STRATEGY_WARM for the warm re-solves) and
+    // AGV_IPM_SAFEGUARD override the barrier update.
     match std::env::var("AGV_IPM_MU_STRATEGY").as_deref() {
         Ok("adaptive") => ipm.mu_strategy = MuStrategy::Adaptive,
         Ok("monotone") => ipm.mu_strategy = MuStrategy::Monotone,
+        _ => {}
+    }
+    match std::env::var("AGV_IPM_MU_STRATEGY_WARM").as_deref() {
+        Ok("adaptive") => ipm.mu_strategy_warm = MuStrategy::Adaptive,
+        Ok("monotone") => ipm.mu_strategy_warm = MuStrategy::Monotone,
         _ => {}
     }
     if let Some(f) = std::env::var("AGV_IPM_SAFEGUARD").ok().and_then(|v| v.parse().ok()) {

@@ -8,13 +8,18 @@ use agv::nlp::{IpmSettings, IpmSolver, MuOracle, MuStrategy, SqpSettings, SqpSol
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
 
-/// `AGV_IPM_MU_STRATEGY=monotone|adaptive`, `AGV_IPM_CORRECTOR=0|1`, `AGV_IPM_ORACLE=probing|loqo`
+/// `AGV_IPM_MU_STRATEGY=monotone|adaptive` (`AGV_IPM_MU_STRATEGY_WARM` for a warm start), `AGV_IPM_CORRECTOR=0|1`, `AGV_IPM_ORACLE=probing|loqo`
 /// and `AGV_IPM_SAFEGUARD` override the barrier update's settings.
 fn ipm_strategy(d: IpmSettings) -> IpmSettings {
     let mu_strategy = match std::env::var("AGV_IPM_MU_STRATEGY").as_deref() {
         Ok("adaptive") => MuStrategy::Adaptive,
         Ok("monotone") => MuStrategy::Monotone,
         _ => d.mu_strategy,
+    };
+    let mu_strategy_warm = match std::env::var("AGV_IPM_MU_STRATEGY_WARM").as_deref() {
+        Ok("adaptive") => MuStrategy::Adaptive,
+        Ok("monotone") => MuStrategy::Monotone,
+        _ => d.mu_strategy_warm,
     };
     let mehrotra_corrector = std::env::var("AGV_IPM_CORRECTOR").map(|v| v == "1").unwrap_or(d.mehrotra_corrector);
     let mu_oracle = match std::env::var("AGV_IPM_ORACLE").as_deref() {
@@ -23,7 +28,7 @@ fn ipm_strategy(d: IpmSettings) -> IpmSettings {
         _ => d.mu_oracle,
     };
     let f = std::env::var("AGV_IPM_SAFEGUARD").ok().and_then(|v| v.parse().ok()).unwrap_or(d.adaptive_mu_safeguard_factor);
-    IpmSettings { mu_strategy, mehrotra_corrector, mu_oracle, adaptive_mu_safeguard_factor: f, ..d }
+    IpmSettings { mu_strategy, mu_strategy_warm, mehrotra_corrector, mu_oracle, adaptive_mu_safeguard_factor: f, ..d }
 }
 
 fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {

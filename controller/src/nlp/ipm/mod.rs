@@ -7,8 +7,10 @@
 //! Newton's method. Inequality rows get slacks; fixed variables are left out of the KKT.
 //!
 //! Outcomes are the SQP's [`Status`] and [`SqpResult`], so callers can use either solver.
-//! Simplifications against IPOPT, on purpose: the monotone (Fiacco-McCormick) barrier
-//! update only, no feasibility-restoration phase (a line search that fails, or a violation
+//! The barrier update (`barrier.rs`) is by default the monotone Fiacco-McCormick rule; IPOPT's
+//! adaptive one (free mode with Mehrotra's probing oracle, monotone mode where progress
+//! stalls) is a setting, for cold and warm starts separately. Simplifications against IPOPT,
+//! on purpose: no feasibility-restoration phase (a line search that fails, or a violation
 //! that stops decreasing while the step only serves feasibility, ends as `Infeasible` when the
 //! violation is above the acceptable level), and no NLP scaling (the OCPs are scaled by
 //! their formulations).
@@ -215,9 +217,10 @@ impl IpmSolver {
         let mut d = Step::new(n, m);
         let mut aff = Step::new(n, m);
         let mut targets = Targets::new(n, m);
-        let mut bar = barrier::Barrier::new(st.mu_strategy, st.adaptive_mu_safeguard_factor);
+        let strategy = if warm_given { st.mu_strategy_warm } else { st.mu_strategy };
+        let mut bar = barrier::Barrier::new(strategy, st.adaptive_mu_safeguard_factor);
         let rule = barrier::MonotoneRule { kappa_eps: KAPPA_EPS, kappa_mu: st.kappa_mu, theta_mu: st.theta_mu, mu_min, tau_min: st.tau_min };
-        let adaptive = st.mu_strategy == MuStrategy::Adaptive;
+        let adaptive = strategy == MuStrategy::Adaptive;
         let mut rhs = vec![0.0; nf + m];
         for iter in 0..=st.max_iter {
             stats.iterations = iter;

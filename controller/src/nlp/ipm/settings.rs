@@ -27,8 +27,15 @@ pub struct IpmSettings {
     /// start's mean complementarity clipped to this range (defaults 1e-4, 1e-8).
     pub mu_init_warm: f64,
     pub mu_warm_min: f64,
-    /// The barrier parameter's update (default [`MuStrategy::Monotone`]).
+    /// The barrier parameter's update from a cold start (default [`MuStrategy::Monotone`]; the
+    /// adaptive update takes Ch. 6 (1 x 8) in 31 instead of 70 iterations but is not better
+    /// over the catalog and fails a nonconvex test problem the monotone rule solves, having
+    /// no restoration phase to fall back on: `docs/ocp-solvers.md`).
     pub mu_strategy: MuStrategy,
+    /// The same from a warm start (with multipliers; default [`MuStrategy::Monotone`]: the
+    /// barrier starts where the warm point is centred and decreases from there; the adaptive
+    /// update took the Ch. 5 re-solve in 9 iterations instead of 7).
+    pub mu_strategy_warm: MuStrategy,
     /// With [`MuStrategy::Adaptive`], in the free mode: Mehrotra's corrector, the second-order
     /// complementarity term of the affine-scaling predictor in the step's right-hand side
     /// (one more back-solve on the same factorisation; skipped when the iteration needed an
@@ -77,6 +84,7 @@ impl Default for IpmSettings {
             mu_init_warm: 1e-4,
             mu_warm_min: 1e-8,
             mu_strategy: MuStrategy::Monotone,
+            mu_strategy_warm: MuStrategy::Monotone,
             mehrotra_corrector: false,
             mu_oracle: MuOracle::Probing,
             adaptive_mu_safeguard_factor: 0.0,
@@ -132,6 +140,6 @@ pub struct IpmSettingsBuilder(IpmSettings);
 
 settings_builder!(IpmSettingsBuilder => IpmSettings { max_iter: usize, time_limit: f64, tol_stationarity: f64, tol_feasibility: f64,
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
-    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64, mu_warm_min: f64, mu_strategy: MuStrategy, mehrotra_corrector: bool, mu_oracle: MuOracle, adaptive_mu_safeguard_factor: f64,
+    acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64, mu_warm_min: f64, mu_strategy: MuStrategy, mu_strategy_warm: MuStrategy, mehrotra_corrector: bool, mu_oracle: MuOracle, adaptive_mu_safeguard_factor: f64,
     kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
     constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool });
