@@ -12,7 +12,7 @@
 //! Run: cargo bench -p controller --bench ocp
 
 use agv::nlp::sqp::SqpResult;
-use agv::nlp::{IpmSettings, IpmSolver, SqpSettings, SqpSolver, WarmStart};
+use agv::nlp::{IpmSettings, IpmSolver, MuStrategy, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::Problem;
 use agv::ocp::{catalog, Ocp, OcpModel, Transcription};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -28,6 +28,11 @@ fn ipm(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
 
 fn sqp_mpc(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
     SqpSolver::new(SqpSettings::mpc()).solve(tr, w)
+}
+
+/// The adaptive barrier update (a setting; the default stays monotone).
+fn ipm_adaptive(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
+    IpmSolver::new(IpmSettings { mu_strategy: MuStrategy::Adaptive, ..IpmSettings::default() }).solve(tr, w)
 }
 
 fn ipm_mpc(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
@@ -46,7 +51,8 @@ fn group<M: OcpModel + Clone>(c: &mut Criterion, name: &str, p: Problem<M>, move
     g.sample_size(20);
     type Solve = fn(&dyn agv::nlp::Nlp, &WarmStart) -> SqpResult;
     // Default tolerances (stationarity 1e-6, feasibility 1e-8) and the MPC's (1e-4, 1e-6).
-    let solvers: [(&str, Solve); 4] = [("sqp", sqp), ("ipm", ipm), ("sqp_mpc_tol", sqp_mpc), ("ipm_mpc_tol", ipm_mpc)];
+    let solvers: [(&str, Solve); 5] =
+        [("sqp", sqp), ("ipm", ipm), ("sqp_mpc_tol", sqp_mpc), ("ipm_mpc_tol", ipm_mpc), ("ipm_adaptive", ipm_adaptive)];
     for (label, solve) in solvers {
         let sol = solve(&tr, &cold);
         let warm = sol.warm_start();
