@@ -4,7 +4,9 @@
 //!   centroid-polyline guess (cold) and, MPC-like, from the previous solution after the
 //!   measured initial state moved (warm);
 //! - the constant-speed 3-phase OCP (Ch. 5, `ch5_three_region(2, 5)`), cold and warm;
-//! - transcription and guess, what the MPC pays per region sequence besides the solve.
+//! - transcription and guess, what the MPC pays per region sequence besides the solve;
+//! - the interior point with its KKT analysis cached between solves (`*_cached_kkt`), as the
+//!   MPC runs it, next to the rows that analyse the matrix in every solve.
 //!
 //! The goal of issue 5 is the 4-phase OCP in <= 10 ms median and >= 5x faster than CasADi +
 //! IPOPT (whose times `scripts/ocp-crosscheck.sh` prints).
@@ -39,6 +41,19 @@ fn ipm_mpc(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
     IpmSolver::new(IpmSettings::mpc()).solve(tr, w)
 }
 
+/// The interior point as an MPC holds it: one solver over many solves, so every solve after
+/// the first of a sparsity pattern starts from the cached KKT analysis (`nlp::KktCache`).
+/// The rows above analyse the KKT matrix in every solve.
+fn ipm_cached_kkt(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
+    static S: std::sync::OnceLock<IpmSolver> = std::sync::OnceLock::new();
+    S.get_or_init(|| IpmSolver::new(IpmSettings::default())).solve(tr, w)
+}
+
+fn ipm_adaptive_cached_kkt(tr: &dyn agv::nlp::Nlp, w: &WarmStart) -> SqpResult {
+    static S: std::sync::OnceLock<IpmSolver> = std::sync::OnceLock::new();
+    S.get_or_init(|| IpmSolver::new(IpmSettings { mu_strategy: MuStrategy::Adaptive, ..IpmSettings::default() })).solve(tr, w)
+}
+
 fn group<M: OcpModel + Clone>(c: &mut Criterion, name: &str, p: Problem<M>, moved: fn(&mut Ocp<M>)) {
     let guess = p.guess.clone();
     let mut ocp2 = p.ocp.clone();
@@ -51,8 +66,15 @@ fn group<M: OcpModel + Clone>(c: &mut Criterion, name: &str, p: Problem<M>, move
     g.sample_size(20);
     type Solve = fn(&dyn agv::nlp::Nlp, &WarmStart) -> SqpResult;
     // Default tolerances (stationarity 1e-6, feasibility 1e-8) and the MPC's (1e-4, 1e-6).
-    let solvers: [(&str, Solve); 5] =
-        [("sqp", sqp), ("ipm", ipm), ("sqp_mpc_tol", sqp_mpc), ("ipm_mpc_tol", ipm_mpc), ("ipm_adaptive", ipm_adaptive)];
+    let solvers: [(&str, Solve); 7] = [
+        ("sqp", sqp),
+        ("ipm", ipm),
+        ("sqp_mpc_tol", sqp_mpc),
+        ("ipm_mpc_tol", ipm_mpc),
+        ("ipm_adaptive", ipm_adaptive),
+        ("ipm_cached_kkt", ipm_cached_kkt),
+        ("ipm_adaptive_cached_kkt", ipm_adaptive_cached_kkt),
+    ];
     for (label, solve) in solvers {
         let sol = solve(&tr, &cold);
         let warm = sol.warm_start();

@@ -13,7 +13,7 @@
 //!
 //! Usage: `ocp_crosscheck --out DIR [--repeats K] [--linsolver qdldl|faer|auto]`
 
-use agv::nlp::{IpmSettings, IpmSolver, MuStrategy, Nlp, SqpSettings, SqpSolver, WarmStart};
+use agv::nlp::{IpmSettings, IpmSolver, KktCache, MuStrategy, Nlp, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
 use anyhow::{bail, Context, Result};
@@ -77,7 +77,7 @@ fn warm_spec<M: OcpModel + Serialize + Clone>(kind: &str, p: Problem<M>, moved: 
     // point does not converge on Ch. 6 within its 200 iterations: its QPs take the interior
     // point's multipliers as the start of their Hessian and elastic weights; see
     // docs/ocp-solvers.md.)
-    let ipm_solver = IpmSolver::new(ipm.clone());
+    let ipm_solver = uncached(ipm);
     let ours = json!({ "ipm": run_ours(&tr2, &start, repeats, &|t, w| ipm_solver.solve(t, w), &name, "ipm")? });
     let mut v = describe(kind, &name, &tr2, &start, ours);
     v["lam_g0"] = json!(start.lambda);
@@ -85,9 +85,17 @@ fn warm_spec<M: OcpModel + Serialize + Clone>(kind: &str, p: Problem<M>, moved: 
     Ok(v)
 }
 
+/// The interior point analysing its KKT matrix in every solve, as IPOPT (through CasADi)
+/// analyses its own in every call: the repeated solves are then alike on both sides. (An MPC
+/// keeps the analysis per pattern, `KktCache`; `cargo bench -p controller --bench ocp` has
+/// both.)
+fn uncached(ipm: &IpmSettings) -> IpmSolver {
+    IpmSolver::with_cache(ipm.clone(), std::sync::Arc::new(KktCache::new(0)))
+}
+
 fn solve_both<M: OcpModel>(tr: &Transcription<M>, start: &WarmStart, repeats: usize, sqp: &SqpSettings, ipm: &IpmSettings, name: &str) -> Result<Value> {
     let sqp_solver = SqpSolver::new(sqp.clone());
-    let ipm_solver = IpmSolver::new(ipm.clone());
+    let ipm_solver = uncached(ipm);
     let ours_sqp = run_ours(tr, start, repeats, &|t, w| sqp_solver.solve(t, w), name, "sqp")?;
     let ours_ipm = run_ours(tr, start, repeats, &|t, w| ipm_solver.solve(t, w), name, "ipm")?;
     Ok(json!({ "sqp": ours_sqp, "ipm": ours_ipm }))

@@ -6,7 +6,7 @@
 use super::{SolveRecord, StepPlan};
 use crate::characterize::Limits;
 use crate::nlp::sqp::{SqpSettings, SqpSolver, Status, WarmStart};
-use crate::nlp::{IpmSettings, IpmSolver, NlpSolverKind};
+use crate::nlp::{IpmSettings, IpmSolver, KktCache, NlpSolverKind};
 use crate::ocp::formulations::{vertex_mean, ConstantSpeedOcp, Target};
 use crate::ocp::{Ocp, Phase, Transcription};
 use crate::perception::{PartitionKind, Perception};
@@ -161,6 +161,8 @@ pub struct ConstantSpeedMpc {
     pub target: (f64, f64, Option<f64>),
     pub r_lidar: f64,
     previous: Option<StepPlan>,
+    /// The interior point's KKT analyses, kept over the steps and shared by the threads.
+    kkt_cache: std::sync::Arc<KktCache>,
 }
 
 /// The result of one OCP.
@@ -176,7 +178,7 @@ struct Solved {
 
 impl ConstantSpeedMpc {
     pub fn new(settings: Settings, target: (f64, f64, Option<f64>), r_lidar: f64) -> Self {
-        Self { settings, target, r_lidar, previous: None }
+        Self { settings, target, r_lidar, previous: None, kkt_cache: std::sync::Arc::new(KktCache::default()) }
     }
 
     /// One MPC step at time `t` from `state` with the `perception` of that instant: the plan
@@ -398,9 +400,9 @@ impl ConstantSpeedMpc {
         let warm = WarmStart { x: xinit, ..Default::default() };
         let res = match s.nlp_solver {
             NlpSolverKind::Sqp => SqpSolver::new(s.sqp.clone()).solve(&tr, &warm),
-            NlpSolverKind::Ipm => IpmSolver::new(s.ipm.clone()).solve(&tr, &warm),
+            NlpSolverKind::Ipm => IpmSolver::with_cache(s.ipm.clone(), self.kkt_cache.clone()).solve(&tr, &warm),
             NlpSolverKind::IpmSqp => {
-                let r = IpmSolver::new(s.ipm.clone()).solve(&tr, &warm);
+                let r = IpmSolver::with_cache(s.ipm.clone(), self.kkt_cache.clone()).solve(&tr, &warm);
                 if matches!(r.status, Status::Converged | Status::Acceptable) {
                     r
                 } else {

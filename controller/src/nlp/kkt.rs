@@ -18,6 +18,7 @@ use super::ldl::Ldl;
 pub(crate) use super::ldl::Inertia;
 use super::Nlp;
 
+#[derive(Clone)]
 pub(crate) struct Kkt {
     pub nf: usize,
     pub m: usize,

@@ -29,6 +29,7 @@ pub(crate) struct Inertia {
     pub zero: usize,
 }
 
+#[derive(Clone)]
 pub(crate) struct Ldl {
     n: usize,
     /// perm[new] = old.

@@ -7,7 +7,8 @@
 //!   inconsistent linearisations.
 //! - [`IpmSolver`] (`ipm`, `kkt`): IPOPT's primal-dual interior-point method with a filter line
 //!   search; one sparse LDL^T of the KKT matrix per iteration with the exact Hessian and an
-//!   inertia correction.
+//!   inertia correction. The KKT matrix's symbolic analysis is kept per sparsity pattern
+//!   ([`KktCache`]) for the next solve of the same structure.
 //!
 //! Both return [`sqp::SqpResult`] with a [`Status`]; [`NlpSolverKind`] picks one.
 
@@ -23,11 +24,13 @@ macro_rules! settings_builder {
 
 pub mod ipm;
 mod kkt;
+pub mod kkt_cache;
 mod ldl;
 pub mod psd;
 pub mod qp;
 pub mod sqp;
 
+pub use kkt_cache::KktCache;
 pub use ipm::{IpmSettings, IpmSettingsBuilder, IpmSolver, MuOracle, MuStrategy};
 pub use sqp::{SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStats, Status, WarmStart};
 

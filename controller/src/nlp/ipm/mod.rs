@@ -24,18 +24,22 @@ mod settings;
 pub use settings::{IpmSettings, IpmSettingsBuilder, MuOracle, MuStrategy};
 
 use super::kkt::Kkt;
+use super::kkt_cache::KktCache;
 use super::sqp::{Residuals, SqpResult, SqpStats, Status, WarmStart};
 use super::Nlp;
 use bounds::{fraction_to_boundary, mult_fraction, RowKind, Side};
 use filter::{filter_verdict, DELTA_SWITCH, GAMMA_PHI, GAMMA_THETA, KAPPA_SOC, S_PHI, S_THETA};
+use std::sync::Arc;
 use std::time::Instant;
 
 const KAPPA_EPS: f64 = 10.0;
 const KAPPA_SIGMA: f64 = 1e10;
 
-/// The interior-point solver.
+/// The interior-point solver. Clones share the cache of analysed KKT matrices.
+#[derive(Clone)]
 pub struct IpmSolver {
     pub settings: IpmSettings,
+    cache: Arc<KktCache>,
 }
 
 struct Point {
@@ -50,8 +54,20 @@ struct Point {
 
 
 impl IpmSolver {
+    /// A solver with a cache of its own (sixteen sparsity patterns).
     pub fn new(settings: IpmSettings) -> Self {
-        Self { settings }
+        Self::with_cache(settings, Arc::new(KktCache::default()))
+    }
+
+    /// A solver that keeps its KKT analyses in `cache`, which other solvers may share (an MPC
+    /// keeps one for all its steps and threads).
+    pub fn with_cache(settings: IpmSettings, cache: Arc<KktCache>) -> Self {
+        Self { settings, cache }
+    }
+
+    /// The cache of analysed KKT matrices.
+    pub fn cache(&self) -> &Arc<KktCache> {
+        &self.cache
     }
 
     /// Solve from `warm.x`; with `warm.lambda` (and `warm.z_bounds`) the point is pushed into
@@ -98,7 +114,7 @@ impl IpmSolver {
             stats.solve_time = start.elapsed().as_secs_f64();
             SqpResult { status, x, objective: f, lambda: vec![0.0; m], z_bounds: vec![0.0; n], stats }
         };
-        let mut kkt = match Kkt::new(nlp, &fixed) {
+        let mut kkt = match self.cache.kkt(nlp, &fixed) {
             Ok(k) => k,
             Err(_) => return fail(Status::NumericalFailure, x, f64::NAN, stats),
         };
