@@ -5,16 +5,19 @@
 # with the range of the minimum clearance, minimum tire load and heading error.
 # Writes results/ch5-seeds/seed-<N>/<case>/.
 # Usage: scripts/ch5-robustness.sh [seed ...]   (default: 1 2 3 4 5)
+# Environment: AGV_RUN_ARGS adds arguments to every run (e.g. "--nlp-solver ipm"),
+# AGV_CH5_SEEDS_OUT replaces the output folder results/ch5-seeds.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 seeds=("$@")
 [[ ${#seeds[@]} -eq 0 ]] && seeds=(1 2 3 4 5)
-out="$root/results/ch5-seeds"
+out="${AGV_CH5_SEEDS_OUT:-$root/results/ch5-seeds}"
+extra="${AGV_RUN_ARGS:-}"
 mkdir -p "$out"
 scripts/build-fmu.sh >/dev/null
 scripts/build-agv.sh >/dev/null
-printf '%s\n' "${seeds[@]}" | xargs -P 2 -I{} env AGV_CH5_OUT="$out/seed-{}" AGV_RUN_ARGS="--lidar-seed {} --solve-budget 1000" scripts/ch5-cases.sh >/dev/null
+printf '%s\n' "${seeds[@]}" | xargs -P 2 -I{} env AGV_CH5_OUT="$out/seed-{}" AGV_RUN_ARGS="--lidar-seed {} --solve-budget 1000 $extra" scripts/ch5-cases.sh >/dev/null
 python3 - "$out" "${seeds[@]}" <<'PY'
 import json, os, sys, collections
 out, seeds = sys.argv[1], sys.argv[2:]

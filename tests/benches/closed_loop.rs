@@ -3,13 +3,14 @@
 //! (with the 1 s per-solve budget). Reports the real-time factor (simulated / wall time);
 //! goal >= 10. The thesis's MATLAB was 10x slower than real time.
 //!
-//! The SQP (the default) and the interior-point solver run side by side.
+//! The SQP (the default) and the interior-point solver (with the MPC's adaptive barrier
+//! update, and with the monotone one) run side by side.
 //!
 //! Run: scripts/build-fmu.sh && cargo bench -p agv-tests --bench closed_loop
 
 use agv::characterize::Limits;
 use agv::fmu::Fmu;
-use agv::nlp::NlpSolverKind;
+use agv::nlp::{MuStrategy, NlpSolverKind};
 use agv::scenario::Scenario;
 use agv::sim::closed_loop::{self, RunConfig};
 use std::path::PathBuf;
@@ -19,24 +20,37 @@ fn main() {
     let fmu = Fmu::open(&path).unwrap_or_else(|e| panic!("{}: {e}; run scripts/build-fmu.sh first", path.display()));
     let runs = 3;
     let mut rtf = Vec::new();
-    // The default (SQP) on one and on all threads, and the interior-point solver on all.
-    let configs = [(1usize, NlpSolverKind::Sqp), (0, NlpSolverKind::Sqp), (0, NlpSolverKind::Ipm)];
-    let label = |threads: usize, nlp: NlpSolverKind| format!("{nlp:?}, {} thread(s)", if threads == 0 { "all".to_string() } else { threads.to_string() });
-    for (k, &(threads, nlp)) in configs.iter().enumerate() {
+    // The default (SQP) on one and on all threads, and the interior-point solver on all, with
+    // its two barrier updates.
+    let configs = [
+        (1usize, NlpSolverKind::Sqp, MuStrategy::Adaptive),
+        (0, NlpSolverKind::Sqp, MuStrategy::Adaptive),
+        (0, NlpSolverKind::Ipm, MuStrategy::Adaptive),
+        (0, NlpSolverKind::Ipm, MuStrategy::Monotone),
+    ];
+    let label = |threads: usize, nlp: NlpSolverKind, mu: MuStrategy| {
+        let threads = if threads == 0 { "all".to_string() } else { threads.to_string() };
+        match nlp {
+            NlpSolverKind::Sqp => format!("{nlp:?}, {threads} thread(s)"),
+            _ => format!("{nlp:?} ({mu:?} barrier), {threads} thread(s)"),
+        }
+    };
+    for (k, &(threads, nlp, mu)) in configs.iter().enumerate() {
         for _ in 0..runs {
             let mut cfg = RunConfig::new(Scenario::load("ch5-tc1").unwrap(), Some(20.0), Some(100.0), &Limits::default_hmmwv());
             cfg.mpc.threads = threads;
             cfg.mpc.nlp_solver = nlp;
+            cfg.mpc.ipm.mu_strategy = mu;
             let r = closed_loop::run(&fmu, &cfg).unwrap();
             let s = &r.summary;
             println!("{}: {:?}, sim {:.2} s, wall {:.2} s, real-time factor {:.1}, {} OCPs, median {:.1} ms, p95 {:.1} ms, max {:.1} ms",
-                label(threads, nlp), s.outcome, s.sim_time, s.wall_time, s.real_time_factor, s.ocp_count, s.median_solve_ms, s.p95_solve_ms, s.max_solve_ms);
+                label(threads, nlp, mu), s.outcome, s.sim_time, s.wall_time, s.real_time_factor, s.ocp_count, s.median_solve_ms, s.p95_solve_ms, s.max_solve_ms);
             rtf.push((k, s.real_time_factor));
         }
     }
-    for (k, &(threads, nlp)) in configs.iter().enumerate() {
+    for (k, &(threads, nlp, mu)) in configs.iter().enumerate() {
         let mut v: Vec<f64> = rtf.iter().filter(|r| r.0 == k).map(|r| r.1).collect();
         v.sort_by(f64::total_cmp);
-        println!("closed_loop ch5-tc1 20 m/s: median real-time factor {:.1} ({})", v[v.len() / 2], label(threads, nlp));
+        println!("closed_loop ch5-tc1 20 m/s: median real-time factor {:.1} ({})", v[v.len() / 2], label(threads, nlp, mu));
     }
 }

@@ -147,6 +147,21 @@ fn test_case_1_at_20_m_per_s_succeeds_with_the_interior_point_solver() {
     cfg.mpc.nlp_solver = agv::nlp::NlpSolverKind::Ipm;
     let res = check_run(cfg, true);
     assert_eq!(res.summary.nlp_solver, agv::nlp::NlpSolverKind::Ipm);
+    assert_eq!(res.summary.ipm_barrier, agv::nlp::MuStrategy::Adaptive, "the MPC's default");
+}
+
+/// The interior point with the MPC's barrier update, IPOPT's adaptive one (`agv run
+/// --nlp-solver ipm`): test case 2 succeeds, with the clearance the monotone update misses on
+/// this seed (`--ipm-barrier monotone`: a soft collision at 2.17 m, docs/ch5-results.md), and
+/// the summary records the update.
+#[test]
+fn test_case_2_succeeds_with_the_interior_point_and_the_adaptive_barrier() {
+    let mut cfg = config("ch5-tc2", 20.0, 100.0);
+    cfg.mpc.nlp_solver = agv::nlp::NlpSolverKind::Ipm;
+    assert_eq!(cfg.mpc.ipm.mu_strategy, agv::nlp::MuStrategy::Adaptive);
+    let res = check_run(cfg, false);
+    assert_eq!(res.summary.ipm_barrier, agv::nlp::MuStrategy::Adaptive);
+    assert_eq!(res.summary.outcome, Outcome::Success, "{:?}", res.summary);
 }
 
 /// A steering limit the scenario states replaces the characterisation's delta_max(U_0):

@@ -81,6 +81,12 @@ pub struct RunArgs {
     /// NLP solver of the OCPs.
     #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Sqp)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
+    /// Barrier update of the interior point (with --nlp-solver ipm or ipm-sqp): adaptive
+    /// (IPOPT's free/monotone modes with Mehrotra's probing; the MPC's default) or monotone
+    /// (Fiacco-McCormick, the solver's default elsewhere). The MPC's OCPs start from a guess,
+    /// without multipliers, so this is the update they use.
+    #[arg(long, value_enum)]
+    pub ipm_barrier: Option<crate::nlp::MuStrategy>,
 }
 
 /// Run `agv run`.
@@ -121,6 +127,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         cfg.mpc.ipm.time_limit = b;
     }
     cfg.mpc.nlp_solver = args.nlp_solver;
+    if let Some(b) = args.ipm_barrier {
+        cfg.mpc.ipm.mu_strategy = b;
+    }
     if let Some(v) = args.least_violation_max {
         anyhow::ensure!(v >= 0.0 && v.is_finite(), "--least-violation-max must be a non-negative number of metres");
         cfg.mpc.least_violation_max = v;

@@ -6,7 +6,7 @@
 use super::{SolveRecord, StepPlan};
 use crate::characterize::Limits;
 use crate::nlp::sqp::{SqpSettings, SqpSolver, Status, WarmStart};
-use crate::nlp::{IpmSettings, IpmSolver, KktCache, NlpSolverKind};
+use crate::nlp::{IpmSettings, IpmSolver, KktCache, MuStrategy, NlpSolverKind};
 use crate::ocp::formulations::{vertex_mean, ConstantSpeedOcp, Target};
 use crate::ocp::{Ocp, Phase, Transcription};
 use crate::perception::{PartitionKind, Perception};
@@ -49,8 +49,11 @@ pub struct Settings {
     /// iterations and 1 s per solve (an over-budget solve falls back to the previous plan);
     /// the environment variable AGV_SQP_VERBOSE prints the iterations.
     pub sqp: SqpSettings,
-    /// Interior-point settings, the same tolerances and budget as `sqp`; AGV_IPM_VERBOSE
-    /// prints the iterations.
+    /// Interior-point settings, the same tolerances and budget as `sqp`, and IPOPT's adaptive
+    /// barrier update (every OCP starts cold from its guess). Over LIDAR seeds 1-5 of the Ch. 5
+    /// cases the adaptive update gave 63 of the 65 thesis outcomes against the monotone
+    /// update's 60 (test case 2 5 of 5 successes against 3, test case 3 4 of 5 collision free
+    /// against 2; docs/ch5-results.md). AGV_IPM_VERBOSE prints the iterations.
     pub ipm: IpmSettings,
     /// The NLP solver of every OCP (default: the SQP).
     pub nlp_solver: NlpSolverKind,
@@ -128,7 +131,13 @@ impl Settings {
             sigma_plan: 2.5,
             degree: 5,
             sqp: SqpSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_SQP_VERBOSE").is_some(), ..SqpSettings::mpc() },
-            ipm: IpmSettings { time_limit: 1.0, max_iter: 100, verbose: std::env::var_os("AGV_IPM_VERBOSE").is_some(), ..IpmSettings::mpc() },
+            ipm: IpmSettings {
+                time_limit: 1.0,
+                max_iter: 100,
+                mu_strategy: MuStrategy::Adaptive,
+                verbose: std::env::var_os("AGV_IPM_VERBOSE").is_some(),
+                ..IpmSettings::mpc()
+            },
             nlp_solver: NlpSolverKind::Sqp,
             threads: 0,
             least_violation_max: 0.0,

@@ -110,6 +110,8 @@ pub struct Summary {
     pub delta_max_deg: f64,
     /// The NLP solver of the OCPs.
     pub nlp_solver: crate::nlp::NlpSolverKind,
+    /// The interior point's barrier update on cold starts (every MPC OCP starts cold).
+    pub ipm_barrier: crate::nlp::MuStrategy,
     /// Cost weights (w_psi, w_cf, w_delta, w_dt) of (5.12)/(5.18).
     pub weights: [f64; 4],
     /// The prediction model's axle loads include the drag's load transfer.
@@ -288,6 +290,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         execution_horizon: cfg.mpc.execution,
         delta_max_deg: cfg.mpc.delta_max.to_degrees(),
         nlp_solver: cfg.mpc.nlp_solver,
+        ipm_barrier: cfg.mpc.ipm.mu_strategy,
         drag_load_transfer: cfg.mpc.drag_load_transfer,
         mpc_tire: cfg.mpc.tire,
         mpc_load_transfer: cfg.mpc.load_transfer,

@@ -102,7 +102,8 @@ impl Default for IpmSettings {
 }
 
 /// How the interior point updates its barrier parameter (`nlp/ipm/barrier.rs`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
 pub enum MuStrategy {
     /// Fiacco-McCormick: mu fixed until the barrier problem is solved to kappa_eps mu, then
     /// decreased (Wachter & Biegler 2006, Sec. 2.1; IPOPT's `mu_strategy monotone`).
