@@ -720,6 +720,21 @@ fn step_lengths(tau: f64, p: &Point, d: &Step, xb: &Side, sb: &Side) -> (f64, f6
     (ap, ad)
 }
 
+/// Add the squared complementarity products (gap * multiplier) of entry `k` of `side` at value
+/// `v` to `sum`, counting them in `count`.
+fn complementarity_squares(side: &Side, k: usize, v: f64, z_lo: f64, z_hi: f64, sum: &mut f64, count: &mut usize) {
+    if side.has_lo[k] {
+        let c = side.gap_lo(k, v) * z_lo;
+        *sum += c * c;
+        *count += 1;
+    }
+    if side.has_hi[k] {
+        let c = side.gap_hi(k, v) * z_hi;
+        *sum += c * c;
+        *count += 1;
+    }
+}
+
 /// The primal-dual KKT error of the adaptive mode switch (Nocedal, Wachter & Waltz 2009,
 /// Sec. 4, IPOPT's quality_function_pd_system with its default 2-norm squared): the squared
 /// 2-norms of the dual and primal infeasibility and of the complementarity (mu = 0), each over
@@ -736,16 +751,7 @@ fn kkt_quality(p: &Point, grad: &[f64], jt_lam: &[f64], c: &[f64], cl: &[f64], k
             dual1 += r.abs();
             nd += 1;
         }
-        if xb.has_lo[j] {
-            let v = xb.gap_lo(j, p.x[j]) * p.zl[j];
-            comp += v * v;
-            nc += 1;
-        }
-        if xb.has_hi[j] {
-            let v = xb.gap_hi(j, p.x[j]) * p.zu[j];
-            comp += v * v;
-            nc += 1;
-        }
+        complementarity_squares(xb, j, p.x[j], p.zl[j], p.zu[j], &mut comp, &mut nc);
     }
     for i in 0..m {
         match kind[i] {
@@ -764,16 +770,7 @@ fn kkt_quality(p: &Point, grad: &[f64], jt_lam: &[f64], c: &[f64], cl: &[f64], k
             }
             RowKind::Free => {}
         }
-        if sb.has_lo[i] {
-            let v = sb.gap_lo(i, p.s[i]) * p.vl[i];
-            comp += v * v;
-            nc += 1;
-        }
-        if sb.has_hi[i] {
-            let v = sb.gap_hi(i, p.s[i]) * p.vu[i];
-            comp += v * v;
-            nc += 1;
-        }
+        complementarity_squares(sb, i, p.s[i], p.vl[i], p.vu[i], &mut comp, &mut nc);
     }
     let (nd, np, nc) = (nd.max(1) as f64, np.max(1) as f64, nc.max(1) as f64);
     barrier::KktError { quality: dual / nd + prim / np + comp / nc, dual: dual1 / nd, primal: prim1 / np }
