@@ -342,12 +342,7 @@ impl IpmSolver {
                 return finish(Status::NumericalFailure, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
             }
             // Fraction to the boundary (eqs 15, 16).
-            let alpha_max = fraction_to_boundary(tau, &p.x, &d.dx, &xb.lo, &xb.hi, &xb.has_lo, &xb.has_hi)
-                .min(fraction_to_boundary(tau, &p.s, &d.ds, &sb.lo, &sb.hi, &sb.has_lo, &sb.has_hi));
-            let alpha_z = mult_fraction(tau, &p.zl, &d.dzl, &xb.has_lo)
-                .min(mult_fraction(tau, &p.zu, &d.dzu, &xb.has_hi))
-                .min(mult_fraction(tau, &p.vl, &d.dvl, &sb.has_lo))
-                .min(mult_fraction(tau, &p.vu, &d.dvu, &sb.has_hi));
+            let (alpha_max, alpha_z) = step_lengths(tau, &p, &d, &xb, &sb);
             // Filter line search (Sec. 2.3).
             let te = Instant::now();
             let theta = theta_of(&c, &p.s);
