@@ -67,7 +67,8 @@ impl Key {
 }
 
 impl Default for KktCache {
-    /// Sixteen patterns (a Ch. 6 4-phase entry is about 0.4 MB).
+    /// Sixteen patterns (a Ch. 6 4-phase entry, matrix pattern, factor storage and key, is
+    /// under 1 MB).
     fn default() -> Self {
         Self::new(16)
     }
