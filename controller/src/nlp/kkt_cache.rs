@@ -7,8 +7,8 @@
 //! variables are fixed. An MPC solves OCPs of the same structure again and again (same region
 //! count and the same rows per region: in test case 1 at 20 m/s, 95 OCPs have 55 patterns),
 //! so the solver keeps the analysed matrices of the last few patterns and starts a solve from
-//! a copy of the one that matches, as acados and the FMI-world solvers do once per problem
-//! size. A match is exact (every index compared, not just a hash), and the copy is taken
+//! a copy of the one that matches (acados likewise sets its structures up once per problem
+//! size, at solver creation). A match is exact (every index compared, not just a hash), and the copy is taken
 //! before the matrix was ever filled, so a solve from the cache is bit-identical to one
 //! without it.
 
