@@ -2,6 +2,8 @@
 //! in two output forms: a total wheel torque (torque mode, Ch. 3 and 5: "the plant must
 //! hold the speed") and a command in [-1, 1] split into throttle / brake (Ch. 6-7).
 
+use crate::models::VehicleParams;
+
 /// PI speed controller.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpeedHold {
@@ -15,7 +17,7 @@ pub struct SpeedHold {
     /// Feed-forward added to the output (resistance at the set speed).
     pub feed_forward: f64,
     /// Output per newton of longitudinal tire force, for the cornering feed-forward of
-    /// [`Self::update_cornering`] (the tire radius 0.55 m for a wheel torque; 0: none).
+    /// [`Self::update_cornering`] (the tire radius R_t for a wheel torque; 0: none).
     pub force_to_output: f64,
     /// Total mass M_t [kg] (Table 6.1) of the cornering feed-forward.
     pub mass: f64,
@@ -25,17 +27,18 @@ pub struct SpeedHold {
 impl SpeedHold {
     /// Wheel-torque speed hold for the 2689 kg truck (torque mode): 2 s time constant,
     /// M_t R_t / 2 s ~ 740 N m per m/s, integral over 4 s, limits of the traction (about
-    /// 0.8 g) and of full braking.
+    /// 0.8 g) and of full braking. The truck's figures are [`VehicleParams::default`]'s.
     pub fn torque_mode(set_speed: f64) -> Self {
-        // Resistance at the set speed: drag 0.5 rho C_d A U^2 (C_d A 2.52 m^2) and rolling
-        // resistance 0.015 M g, times the tire radius 0.55 m.
-        let resistance = (0.5 * 1.225 * 2.52 * set_speed * set_speed + 0.015 * 2689.0 * 9.81) * 0.55;
-        Self { kp: 3000.0, ki: 750.0, min: -16_000.0, max: 12_000.0, feed_forward: resistance, force_to_output: 0.55, mass: 2689.0, integral: 0.0 }
+        let p = VehicleParams::default();
+        // Resistance at the set speed: drag 0.5 rho C_d A U^2 and rolling resistance
+        // f_r M_t g, times the tire radius R_t.
+        let resistance = (0.5 * p.air_density * p.drag_area * set_speed * set_speed + p.rolling_resistance * p.mass * p.g) * p.tire_radius;
+        Self { kp: 3000.0, ki: 750.0, min: -16_000.0, max: 12_000.0, feed_forward: resistance, force_to_output: p.tire_radius, mass: p.mass, integral: 0.0 }
     }
 
     /// Throttle/brake speed hold (powertrain mode): output in [-1, 1].
     pub fn pedal_mode() -> Self {
-        Self { kp: 0.5, ki: 0.1, min: -1.0, max: 1.0, feed_forward: 0.0, force_to_output: 0.0, mass: 2689.0, integral: 0.0 }
+        Self { kp: 0.5, ki: 0.1, min: -1.0, max: 1.0, feed_forward: 0.0, force_to_output: 0.0, mass: VehicleParams::default().mass, integral: 0.0 }
     }
 
     /// The command for speed error `set - measured` over a sample of `dt` seconds.

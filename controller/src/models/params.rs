@@ -31,6 +31,13 @@ pub struct VehicleParams {
     /// Air density [kg/m^3] (ISA sea level).
     #[serde(default = "default_air_density")]
     pub air_density: f64,
+    /// Tire radius R_t [m] (Table 6.1: 0.55), wheel torque = R_t x tire force.
+    #[serde(default = "default_tire_radius")]
+    pub tire_radius: f64,
+    /// Rolling-resistance coefficient [-]: 0.015, the plant's value (radial truck tire on a
+    /// paved road); the thesis gives none.
+    #[serde(default = "default_rolling_resistance")]
+    pub rolling_resistance: f64,
     /// Front lateral load-transfer coefficient K_zyf [N/(m/s^2)] (Fig. 6.4 / Table 6.1: 675).
     pub k_zyf: f64,
     /// Rear lateral load-transfer coefficient K_zyr [N/(m/s^2)] (Fig. 6.4 / Table 6.1: 1076).
@@ -57,6 +64,8 @@ impl Default for VehicleParams {
             k_zx: 806.0,
             drag_area: default_drag_area(),
             air_density: default_air_density(),
+            tire_radius: default_tire_radius(),
+            rolling_resistance: default_rolling_resistance(),
             k_zyf: 675.0,
             k_zyr: 1076.0,
             ax_max_poly: [-1.28e-4, 8.59e-3, -0.2257, 3.0828],
@@ -71,6 +80,12 @@ fn default_drag_area() -> f64 {
 }
 fn default_air_density() -> f64 {
     1.225
+}
+fn default_tire_radius() -> f64 {
+    0.55
+}
+fn default_rolling_resistance() -> f64 {
+    0.015
 }
 
 impl VehicleParams {

@@ -103,6 +103,11 @@ pub struct Settings {
 pub const HORIZON_MIN_FRACTION: f64 = 0.3;
 
 impl Settings {
+    /// Half-width of the terminal box the OCPs plan into [m]: sigma_plan, at most sigma.
+    pub fn target_box(&self) -> f64 {
+        self.sigma_plan.min(self.sigma)
+    }
+
     /// Set T_p,max, and with it T_p,min = [`HORIZON_MIN_FRACTION`] T_p,max and T_e = T_p,max / 15
     /// (Table 5.2) rounded to the plant's 0.01 s step.
     pub fn set_horizon_max(&mut self, tp: f64) {
@@ -336,8 +341,7 @@ impl ConstantSpeedMpc {
         let s = &self.settings;
         let mut tmin = s.horizon_min.min(s.horizon_max);
         if dist <= self.r_lidar {
-            let sigma = s.sigma_plan.min(s.sigma);
-            tmin = tmin.min((dist - 2.0 * sigma).max(0.0) / s.speed);
+            tmin = tmin.min((dist - 2.0 * s.target_box()).max(0.0) / s.speed);
         }
         tmin
     }
@@ -347,7 +351,7 @@ impl ConstantSpeedMpc {
         let started = Instant::now();
         let (tx, ty, heading) = self.target;
         let dist = ((tx - st.x).powi(2) + (ty - st.y).powi(2)).sqrt();
-        let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.sigma_plan.min(s.sigma) };
+        let target = Target { x: tx, y: ty, heading, in_range: dist <= self.r_lidar, sigma: s.target_box() };
         let mut model = ConstantSpeedOcp::new(s.speed, target, (st.x, st.y));
         (model.w_psi, model.w_cf, model.w_delta, model.w_dt) = (s.w_psi, s.w_cf, s.w_delta, s.w_dt);
         model.vehicle.tire = s.tire;

@@ -294,7 +294,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig) -> Result<RunResult> {
         drag_load_transfer: cfg.mpc.drag_load_transfer,
         mpc_tire: cfg.mpc.tire,
         mpc_load_transfer: cfg.mpc.load_transfer,
-        target_box: cfg.mpc.sigma_plan.min(cfg.mpc.sigma),
+        target_box: cfg.mpc.target_box(),
         fallback_margins: cfg.mpc.reduced_margins.clone(),
         w_heading_box: cfg.mpc.w_heading_box,
         weights: [cfg.mpc.w_psi, cfg.mpc.w_cf, cfg.mpc.w_delta, cfg.mpc.w_dt],

@@ -30,7 +30,8 @@ pub struct IpmSettings {
     /// The barrier parameter's update from a cold start (default [`MuStrategy::Monotone`]; the
     /// adaptive update takes Ch. 6 (1 x 8) in 31 instead of 70 iterations but is not better
     /// over the catalog and fails a nonconvex test problem the monotone rule solves, having
-    /// no restoration phase to fall back on: `docs/ocp-solvers.md`).
+    /// no restoration phase to fall back on: `docs/ocp-solvers.md`). The MPC's settings choose
+    /// the adaptive update (`mpc::constant_speed::Settings::ipm`: better in closed loop).
     pub mu_strategy: MuStrategy,
     /// The same from a warm start (with multipliers; default [`MuStrategy::Monotone`]: the
     /// barrier starts where the warm point is centred and decreases from there; the adaptive
