@@ -1,6 +1,6 @@
 //! The constant-speed NLMPC in closed loop with the plant FMU (issue 6), the CI-sized
 //! subset of Chapter 5: test case 1 at 15, 20 and 25 m/s (at 20 m/s also with the
-//! interior-point solver), its collision at 30 m/s with 100 m and its success at 30 m/s with
+//! interior-point solver, as test case 2), its collision at 30 m/s with 100 m and its success at 30 m/s with
 //! 140 m, test case 2 and test case 3 (the full list with 10 m/s and the Table 5.4 weight
 //! sets: scripts/ch5-cases.sh). The per-solve
 //! wall-time budget is lifted here so that the runs are deterministic on a loaded machine
