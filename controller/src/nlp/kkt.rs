@@ -15,7 +15,6 @@
 //! 2006, Sec. 3.1).
 
 use super::ldl::Ldl;
-use super::ldl_supernodal::SupernodalLdl;
 pub(crate) use super::ldl::Inertia;
 use super::Nlp;
 
@@ -32,15 +31,7 @@ pub(crate) struct Kkt {
     hess_scatter: Vec<(usize, usize, usize)>,
     /// Position of each Jacobian entry (or `usize::MAX` for a fixed variable's column).
     jac_pos: Vec<usize>,
-    ldl: Factor,
-}
-
-/// The LDL^T in use: the up-looking one, or (`AGV_LDL_SUPERNODAL` set, an experiment) the
-/// supernodal one.
-#[derive(Clone)]
-enum Factor {
-    Up(Ldl),
-    Super(SupernodalLdl),
+    ldl: Ldl,
 }
 
 impl Kkt {
@@ -91,19 +82,10 @@ impl Kkt {
                 }
             })
             .collect();
-        let ldl = if std::env::var_os("AGV_LDL_SUPERNODAL").is_some() {
-            let ldl = SupernodalLdl::new(dim, &colptr, &rowval)?;
-            if std::env::var_os("AGV_KKT_INFO").is_some() {
-                eprintln!("kkt dim={dim} nnz(upper)={} (supernodes, stored entries of L)={:?}", rowval.len(), ldl.stored());
-            }
-            Factor::Super(ldl)
-        } else {
-            let ldl = Ldl::new(dim, &colptr, &rowval)?;
-            if std::env::var_os("AGV_KKT_INFO").is_some() {
-                eprintln!("kkt dim={dim} nnz(upper)={} nnz(L)={} (multiply-adds, max column) of a factorisation={:?}", rowval.len(), ldl.nnz_l(), ldl.work());
-            }
-            Factor::Up(ldl)
-        };
+        let ldl = Ldl::new(dim, &colptr, &rowval)?;
+        if std::env::var_os("AGV_KKT_INFO").is_some() {
+            eprintln!("kkt dim={dim} nnz(upper)={} nnz(L)={} (multiply-adds, max column) of a factorisation={:?}", rowval.len(), ldl.nnz_l(), ldl.work());
+        }
         let values = vec![0.0; rowval.len()];
         Ok(Self {
             nf,
@@ -151,18 +133,12 @@ impl Kkt {
 
     /// Factorise; `None` if a pivot is not finite.
     pub fn factor(&mut self) -> Option<Inertia> {
-        match &mut self.ldl {
-            Factor::Up(l) => l.factor(&self.values),
-            Factor::Super(l) => l.factor(&self.values),
-        }
+        self.ldl.factor(&self.values)
     }
 
     /// Solve with the last factorisation, in place.
     pub fn solve(&mut self, rhs: &mut [f64]) {
-        match &mut self.ldl {
-            Factor::Up(l) => l.solve(rhs),
-            Factor::Super(l) => l.solve(rhs),
-        }
+        self.ldl.solve(rhs);
     }
 
     /// y = K x with the matrix as filled (for iterative refinement).

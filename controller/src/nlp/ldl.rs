@@ -65,7 +65,7 @@ pub(crate) struct Ldl {
 }
 
 /// Count pivot `dk` in `inertia`; `None` (numerical failure) when it is not finite.
-pub(super) fn record_pivot(inertia: &mut Inertia, dk: f64) -> Option<()> {
+fn record_pivot(inertia: &mut Inertia, dk: f64) -> Option<()> {
     if !dk.is_finite() {
         return None;
     }
@@ -77,32 +77,6 @@ pub(super) fn record_pivot(inertia: &mut Inertia, dk: f64) -> Option<()> {
         inertia.zero += 1;
     }
     Some(())
-}
-
-/// The AMD ordering (from faer) of the symmetric matrix with this upper-triangle CSC pattern:
-/// perm[new] = old.
-pub(super) fn amd(n: usize, colptr: &[usize], rowval: &[usize]) -> Result<Vec<usize>, String> {
-    let symb = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
-    let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL, ..Default::default() };
-    let faer_symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params).map_err(|e| format!("KKT ordering: {e:?}"))?;
-    Ok(match faer_symbolic.perm() {
-        Some(p) => p.arrays().0.to_vec(),
-        None => (0..n).collect(),
-    })
-}
-
-/// The symbolic analysis of an [`Ldl`] (see [`Ldl::pattern`]), for the supernodal variant.
-pub(super) struct LdlPattern<'a> {
-    /// perm[new] = old.
-    pub perm: &'a [usize],
-    /// Upper-triangle CSC pattern of the permuted matrix.
-    pub cp: &'a [usize],
-    pub ci: &'a [usize],
-    /// Position in the permuted pattern of each entry of the caller's upper CSC values.
-    pub scatter: &'a [usize],
-    /// Column pointers and row indices of the strict lower part of L.
-    pub lp: &'a [usize],
-    pub li: &'a [u32],
 }
 
 /// Marks a run in [`Ldl::ops`].
@@ -132,11 +106,14 @@ impl Ldl {
     /// As [`Ldl::new`], with supernodes of at least `wide` columns treated as dense runs
     /// (`usize::MAX`: none, every update entry by entry).
     pub fn with_wide(n: usize, colptr: &[usize], rowval: &[usize], wide: usize) -> Result<Self, String> {
-        Self::with_ordering(n, colptr, rowval, amd(n, colptr, rowval)?, wide)
-    }
-
-    /// As [`Ldl::with_wide`], in the given ordering (perm[new] = old) instead of AMD's.
-    pub fn with_ordering(n: usize, colptr: &[usize], rowval: &[usize], perm: Vec<usize>, wide: usize) -> Result<Self, String> {
+        let symb = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
+        let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL, ..Default::default() };
+        let faer_symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params)
+            .map_err(|e| format!("KKT ordering: {e:?}"))?;
+        let perm: Vec<usize> = match faer_symbolic.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
         let mut inv = vec![0; n];
         for (new, &old) in perm.iter().enumerate() {
             inv[old] = new;
@@ -285,12 +262,6 @@ impl Ldl {
             dinv: vec![0.0; n],
             y: vec![0.0; n],
         })
-    }
-
-    /// The analysed pattern: the ordering, the permuted upper triangle with the map into it of
-    /// the caller's values, and the column patterns of L (rows increasing within a column).
-    pub(super) fn pattern(&self) -> LdlPattern<'_> {
-        LdlPattern { perm: &self.perm, cp: &self.cp, ci: &self.ci, scatter: &self.scatter, lp: &self.lp, li: &self.li }
     }
 
     /// Nonzeros of the strict lower triangle of L.

@@ -26,7 +26,6 @@ pub mod ipm;
 mod kkt;
 pub mod kkt_cache;
 mod ldl;
-mod ldl_supernodal;
 pub mod psd;
 pub mod qp;
 pub mod sqp;
