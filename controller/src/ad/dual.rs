@@ -92,4 +92,9 @@ dual_ops!(Dual<const N: usize>);
 
 impl<const N: usize> Scalar for Dual<N> {
     scalar_methods!();
+
+    #[inline(always)]
+    fn elemental2<E: super::Elemental2>(&self, x: Self, e: &E) -> Self {
+        self.binary(&x, super::elemental2_first(e, self.re, x.re))
+    }
 }

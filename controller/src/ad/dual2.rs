@@ -146,4 +146,9 @@ dual_ops!(Dual2<const N: usize, const H: usize>);
 
 impl<const N: usize, const H: usize> Scalar for Dual2<N, H> {
     scalar_methods!();
+
+    #[inline(always)]
+    fn elemental2<E: super::Elemental2>(&self, x: Self, e: &E) -> Self {
+        self.binary(&x, super::elemental2_parts(e, self.re, x.re))
+    }
 }

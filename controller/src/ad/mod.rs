@@ -67,6 +67,38 @@ pub trait Scalar:
     fn atan2(&self, x: Self) -> Self;
     fn tanh(&self) -> Self;
     fn abs(&self) -> Self;
+    /// e(self, x) for a function of two arguments written once, generic ([`Elemental2`]).
+    /// `f64` evaluates it directly; the dual types evaluate it in duals of the two arguments
+    /// alone and apply the chain rule to their own derivative parts (preaccumulation, Griewank
+    /// & Walther 2008, ch. 10): an operation inside then costs about 12 flops instead of one on
+    /// all N variables' gradient and Hessian.
+    #[inline(always)]
+    fn elemental2<E: Elemental2>(&self, x: Self, e: &E) -> Self {
+        e.eval(*self, x)
+    }
+}
+
+/// A scalar function of two arguments, written once for every [`Scalar`]; called through
+/// [`Scalar::elemental2`] where its derivatives should be preaccumulated.
+pub trait Elemental2 {
+    fn eval<S: Scalar>(&self, a: S, x: S) -> S;
+}
+
+/// Value, first and second derivatives (f, f_a, f_x, f_aa, f_ax, f_xx) of `e` at (a, x), from
+/// one evaluation in second-order duals of the two arguments.
+#[inline(always)]
+pub(crate) fn elemental2_parts<E: Elemental2>(e: &E, a: f64, x: f64) -> (f64, f64, f64, f64, f64, f64) {
+    let v = e.eval(Dual2::<2, 3>::variable(a, 0), Dual2::<2, 3>::variable(x, 1));
+    // Packed upper triangle of the 2 x 2 Hessian: (0, 0), (0, 1), (1, 1).
+    (v.re, v.g[0], v.g[1], v.h[0], v.h[1], v.h[2])
+}
+
+/// As [`elemental2_parts`], first derivatives only (the second ones zero), from first-order
+/// duals.
+#[inline(always)]
+pub(crate) fn elemental2_first<E: Elemental2>(e: &E, a: f64, x: f64) -> (f64, f64, f64, f64, f64, f64) {
+    let v = e.eval(Dual::<2>::variable(a, 0), Dual::<2>::variable(x, 1));
+    (v.re, v.g[0], v.g[1], 0.0, 0.0, 0.0)
 }
 
 impl Scalar for f64 {

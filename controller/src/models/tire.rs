@@ -1,6 +1,7 @@
 //! Lateral tire force models of Sec. 2.3.3: pure-slip Magic Formula and its linearisation.
 
 use super::Scalar;
+use crate::ad::Elemental2;
 use serde::{Deserialize, Serialize};
 
 /// Pure-slip lateral Magic Formula (PAC2002 / MF 5.2 form) for one tire.
@@ -41,8 +42,15 @@ impl PacejkaLateral {
         ((fz / (self.fz0 * self.pky2)).atan() * 2.0).sin() * (self.pky1 * self.fz0)
     }
 
-    /// F_y = D sin{C atan[X - E (X - atan X)]}, X = B alpha: eqs. (2.35)-(2.36).
+    /// F_y = D sin{C atan[X - E (X - atan X)]}, X = B alpha: eqs. (2.35)-(2.36). A function of
+    /// the load and the slip angle alone, so the dual types preaccumulate its derivatives
+    /// ([`Scalar::elemental2`]).
     pub fn force<S: Scalar>(&self, fz: S, alpha: S) -> S {
+        fz.elemental2(alpha, &Force(self))
+    }
+
+    /// [`Self::force`] evaluated operation by operation in `S`.
+    pub fn force_direct<S: Scalar>(&self, fz: S, alpha: S) -> S {
         let dfz = (fz - self.fz0) / self.fz0;
         let c = self.pcy1;
         let d = (dfz * self.pdy2 + self.pdy1) * fz;
@@ -50,6 +58,16 @@ impl PacejkaLateral {
         let b = self.cornering_stiffness(fz) / (d * c);
         let x = b * alpha;
         ((x - e * (x - x.atan())).atan() * c).sin() * d
+    }
+}
+
+/// [`PacejkaLateral::force`] as an [`Elemental2`] of (F_z, alpha).
+struct Force<'a>(&'a PacejkaLateral);
+
+impl Elemental2 for Force<'_> {
+    #[inline(always)]
+    fn eval<S: Scalar>(&self, fz: S, alpha: S) -> S {
+        self.0.force_direct(fz, alpha)
     }
 }
 
