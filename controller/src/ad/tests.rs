@@ -160,11 +160,12 @@ fn model_hessians_match_num_dual() {
 fn preaccumulated_tire_force_equals_the_direct_evaluation() {
     let mf = crate::models::PacejkaLateral::default();
     let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-11 * (1.0 + b.abs()), "{what}: {a} vs {b}");
+    // Load and slip angle as nonlinear functions of three variables, in any scalar type.
+    fn args<S: Scalar>(v: [S; 3]) -> (S, S) {
+        (v[0] * v[1] * 900.0 + v[2].sin() * 2000.0 + 9000.0, (v[0] * 0.1 + v[2] * v[1] * 0.05).atan())
+    }
     for z in [[0.7, -1.3, 2.1], [-2.0, 0.4, -0.9], [3.0, 2.0, 1.0]] {
-        // Load and slip angle as nonlinear functions of three variables.
-        let v2: [Dual2<3, 6>; 3] = std::array::from_fn(|i| Dual2::variable(z[i], i));
-        let fz = v2[0] * v2[1] * 900.0 + v2[2].sin() * 2000.0 + 9000.0;
-        let alpha = (v2[0] * 0.1 + v2[2] * v2[1] * 0.05).atan();
+        let (fz, alpha) = args::<Dual2<3, 6>>(std::array::from_fn(|i| Dual2::variable(z[i], i)));
         let (pre, direct) = (mf.force(fz, alpha), mf.force_direct(fz, alpha));
         close(pre.re, direct.re, "value");
         for i in 0..3 {
@@ -173,9 +174,7 @@ fn preaccumulated_tire_force_equals_the_direct_evaluation() {
         for k in 0..6 {
             close(pre.h[k], direct.h[k], "Hessian");
         }
-        let v1: [Dual<3>; 3] = std::array::from_fn(|i| Dual::variable(z[i], i));
-        let fz1 = v1[0] * v1[1] * 900.0 + v1[2].sin() * 2000.0 + 9000.0;
-        let alpha1 = (v1[0] * 0.1 + v1[2] * v1[1] * 0.05).atan();
+        let (fz1, alpha1) = args::<Dual<3>>(std::array::from_fn(|i| Dual::variable(z[i], i)));
         let (pre1, direct1) = (mf.force(fz1, alpha1), mf.force_direct(fz1, alpha1));
         close(pre1.re, direct1.re, "first-order value");
         for i in 0..3 {
