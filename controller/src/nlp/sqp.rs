@@ -168,6 +168,9 @@ pub struct SqpStats {
     pub elastic_iterations: usize,
     /// Accepted second-order-correction steps.
     pub soc_steps: usize,
+    /// Interior point: steps of the feasibility restoration phase.
+    #[serde(default)]
+    pub restoration_iterations: usize,
     pub solve_time: f64,
     /// Time in function and Jacobian evaluations (incl. line search) [s].
     pub time_eval: f64,

@@ -9,16 +9,19 @@
 //! Outcomes are the SQP's [`Status`] and [`SqpResult`], so callers can use either solver.
 //! The barrier update (`barrier.rs`) is by default the monotone Fiacco-McCormick rule; IPOPT's
 //! adaptive one (free mode with Mehrotra's probing oracle, monotone mode where progress
-//! stalls) is a setting, for cold and warm starts separately. Simplifications against IPOPT,
-//! on purpose: no feasibility-restoration phase (a line search that fails, or a violation
-//! that stops decreasing while the step only serves feasibility, ends as `Infeasible` when the
-//! violation is above the acceptable level), and no NLP scaling (the OCPs are scaled by
-//! their formulations).
+//! stalls) is a setting, for cold and warm starts separately. Where the line search finds no
+//! acceptable step, a feasibility restoration phase (`restoration.rs`: Levenberg-Marquardt
+//! steps on the violation, simpler than IPOPT's restoration NLP) looks for a point the filter
+//! accepts, or ends the solve `Infeasible` at a stationary point of the violation; a setting,
+//! on by default, off in the MPC. A violation that stops decreasing while the steps only serve
+//! feasibility also ends as `Infeasible`. No NLP scaling (the OCPs are scaled by their
+//! formulations).
 
 mod barrier;
 mod bounds;
 mod filter;
 mod inertia;
+mod restoration;
 mod settings;
 
 pub use settings::{IpmSettings, IpmSettingsBuilder, MuOracle, MuStrategy};
@@ -34,6 +37,9 @@ use std::time::Instant;
 
 const KAPPA_EPS: f64 = 10.0;
 const KAPPA_SIGMA: f64 = 1e10;
+/// The restoration phase ends at a point with this fraction of the violation where the line
+/// search failed (and acceptable to the filter).
+const RESTORED_THETA: f64 = 0.1;
 
 /// The interior-point solver. Clones share the cache of analysed KKT matrices.
 #[derive(Clone)]
@@ -228,6 +234,7 @@ impl IpmSolver {
         let mut inertia = inertia::InertiaCorrection::default();
         let mut acceptable_count = 0usize;
         let mut infeasible_count = 0usize;
+        let mut restorations = 0usize;
         let mut jt_lam = vec![0.0; n];
         let mut ctrial = vec![0.0; m];
         let mut d = Step::new(n, m);
@@ -402,15 +409,76 @@ impl IpmSolver {
             }
             stats.time_eval += te.elapsed().as_secs_f64();
             let Some((xn, sn, alpha, f_type)) = accepted else {
-                // No acceptable step: without a restoration phase the run ends here.
-                let status = if acceptable {
-                    Status::Acceptable
-                } else if r.feasibility > st.acceptable_feasibility {
-                    Status::Infeasible
-                } else {
-                    Status::NumericalFailure
+                // No acceptable step: the restoration phase (restoration.rs) looks for a point
+                // with less violation that the filter (with the current point added) accepts.
+                if acceptable || !st.restoration || restorations >= st.max_restorations {
+                    let status = if acceptable {
+                        Status::Acceptable
+                    } else if r.feasibility > st.acceptable_feasibility {
+                        Status::Infeasible
+                    } else {
+                        Status::NumericalFailure
+                    };
+                    return finish(status, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
+                }
+                restorations += 1;
+                filter.push(((1.0 - GAMMA_THETA) * theta, phi - GAMMA_PHI * theta));
+                let n_blocks: Vec<usize> = blocks_def.iter().map(|b| b.dim()).collect();
+                let rctx = restoration::Ctx {
+                    kind: &kind,
+                    cl: &cl,
+                    xb: &xb,
+                    sb: &sb,
+                    free_vars: &free_vars,
+                    structure,
+                    n_blocks: &n_blocks,
+                    tau,
+                    mu,
+                    tol_feasibility: st.tol_feasibility,
                 };
-                return finish(status, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
+                let filter_now = filter.clone();
+                let mut accept = |xt: &[f64], stt: &[f64], ct: &[f64], ft: f64| -> bool {
+                    let theta_t = theta_of(ct, stt);
+                    let phi_t = barrier(ft, xt, stt, mu);
+                    theta_t <= RESTORED_THETA * theta && phi_t.is_finite() && !filter_now.iter().any(|&(tf, pf)| theta_t >= tf && phi_t >= pf)
+                };
+                let te = Instant::now();
+                let outcome = restoration::restore(nlp, &mut kkt, &rctx, &p.x, &p.s, &c, &jac, &mut accept);
+                stats.time_eval += te.elapsed().as_secs_f64();
+                match outcome {
+                    restoration::Outcome::Restored { x: xr, s: sr, c: cr, f: fr, grad: gr, jac: jr, iterations } => {
+                        stats.restoration_iterations += iterations;
+                        p.x = xr;
+                        p.s = sr;
+                        c = cr;
+                        f = fr;
+                        grad = gr;
+                        jac = jr;
+                        // Bound multipliers centred at mu, constraint multipliers reset.
+                        for j in 0..n {
+                            p.zl[j] = if xb.has_lo[j] { mu / xb.gap_lo(j, p.x[j]) } else { 0.0 };
+                            p.zu[j] = if xb.has_hi[j] { mu / xb.gap_hi(j, p.x[j]) } else { 0.0 };
+                        }
+                        for i in 0..m {
+                            p.vl[i] = if sb.has_lo[i] { mu / sb.gap_lo(i, p.s[i]) } else { 0.0 };
+                            p.vu[i] = if sb.has_hi[i] { mu / sb.gap_hi(i, p.s[i]) } else { 0.0 };
+                            p.lam[i] = 0.0;
+                        }
+                        infeasible_count = 0;
+                        continue;
+                    }
+                    restoration::Outcome::Infeasible { x: xr, s: sr, iterations } => {
+                        stats.restoration_iterations += iterations;
+                        p.x = xr;
+                        p.s = sr;
+                        return finish(Status::Infeasible, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
+                    }
+                    restoration::Outcome::Failed { iterations } => {
+                        stats.restoration_iterations += iterations;
+                        let status = if r.feasibility > st.acceptable_feasibility { Status::Infeasible } else { Status::NumericalFailure };
+                        return finish(status, p, f, &jt_lam, &grad, &fixed, &kind, stats, start);
+                    }
+                }
             };
             if !f_type {
                 filter.push(((1.0 - GAMMA_THETA) * theta, phi - GAMMA_PHI * theta));
@@ -876,6 +944,8 @@ mod tests {
     struct Tiny {
         a: f64,
         duplicate: bool,
+        /// Upper bound of x0^2 + x1^2 (4; below 0.5 the problem is infeasible).
+        disc: f64,
         jac: Vec<(usize, usize)>,
         blocks: Vec<HessBlock>,
     }
@@ -884,7 +954,7 @@ mod tests {
         fn new(a: f64, duplicate: bool) -> Self {
             let m = if duplicate { 3 } else { 2 };
             let jac = (0..m).flat_map(|i| [(i, 0), (i, 1)]).collect();
-            Self { a, duplicate, jac, blocks: vec![HessBlock { coords: vec![vec![0], vec![1]] }] }
+            Self { a, duplicate, disc: 4.0, jac, blocks: vec![HessBlock { coords: vec![vec![0], vec![1]] }] }
         }
         fn rows(&self, x: &[f64], c: &mut [f64]) {
             c[0] = x[0] + x[1];
@@ -910,7 +980,7 @@ mod tests {
             lo[0] = 1.0;
             hi[0] = 1.0;
             lo[1] = f64::NEG_INFINITY;
-            hi[1] = 4.0;
+            hi[1] = self.disc;
             if self.duplicate {
                 lo[2] = 1.0;
                 hi[2] = 1.0;
@@ -955,32 +1025,62 @@ mod tests {
         best
     }
 
+    /// Both barrier updates: the adaptive one needs the restoration phase on a = -1 (its
+    /// free mode drives the iterate against the disc's bound far from feasibility).
     #[test]
     fn nonconvex_and_rank_deficient_problems_converge_to_the_minimum() {
+        for strategy in [MuStrategy::Monotone, MuStrategy::Adaptive] {
         for (a, duplicate) in [(2.0, false), (-1.0, false), (-1.0, true), (2.0, true)] {
             let nlp = Tiny::new(a, duplicate);
-            let r = IpmSolver::new(IpmSettings::default()).solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
-            assert_eq!(r.status, Status::Converged, "a = {a}, duplicate = {duplicate}: {:?}", r.stats);
+            let settings = IpmSettings { mu_strategy: strategy, ..Default::default() };
+            let r = IpmSolver::new(settings).solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
+            assert_eq!(r.status, Status::Converged, "{strategy:?}, a = {a}, duplicate = {duplicate}: {:?}", r.stats);
             let best = exact_minimum(a);
             assert!((r.objective - best).abs() < 1e-7 * best.abs().max(1.0), "a = {a}: J = {} against {best}", r.objective);
             assert!((r.x[0] + r.x[1] - 1.0).abs() < 1e-8);
+            if strategy == MuStrategy::Adaptive && a < 0.0 {
+                assert!(r.stats.restoration_iterations > 0, "{:?}", r.stats);
+            }
             if a < 0.0 || duplicate {
                 // The corrections cost factorisations beyond one per iteration (plus the
                 // least-squares multipliers'): the inertia test did reject matrices.
                 assert!(r.stats.qp_iterations as usize > r.stats.iterations + 1, "{:?}", r.stats);
             }
         }
+        }
     }
 
     #[test]
     fn a_warm_start_at_the_solution_returns_in_a_few_iterations() {
-        let nlp = Tiny::new(-1.0, false);
-        let s = IpmSolver::new(IpmSettings::default());
-        let r = s.solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
-        let r2 = s.solve(&nlp, &r.warm_start());
-        assert_eq!(r2.status, Status::Converged, "{:?}", r2.stats);
-        assert!(r2.stats.iterations <= 5, "{} iterations", r2.stats.iterations);
-        assert!((r2.objective - r.objective).abs() < 1e-7);
+        for strategy in [MuStrategy::Monotone, MuStrategy::Adaptive] {
+            let nlp = Tiny::new(-1.0, false);
+            let s = IpmSolver::new(IpmSettings { mu_strategy: strategy, mu_strategy_warm: strategy, ..Default::default() });
+            let r = s.solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
+            assert_eq!(r.status, Status::Converged, "{strategy:?} cold: {:?}", r.stats);
+            let r2 = s.solve(&nlp, &r.warm_start());
+            assert_eq!(r2.status, Status::Converged, "{strategy:?}: {:?}", r2.stats);
+            assert!(r2.stats.iterations <= 5, "{strategy:?}: {} iterations", r2.stats.iterations);
+            assert!((r2.objective - r.objective).abs() < 1e-7);
+        }
+    }
+
+    /// x0 + x1 = 1 and x0^2 + x1^2 <= 0.2 have no common point (the line's nearest point has
+    /// 0.5): both barrier updates end `Infeasible` in a few iterations, the restoration phase
+    /// finding the violation stationary at the least-squares point of the two rows,
+    /// x0 = x1 = t with 16 t^3 + 6.4 t - 4 = 0, t = 0.4284.
+    #[test]
+    fn an_infeasible_problem_ends_infeasible_quickly() {
+        for strategy in [MuStrategy::Monotone, MuStrategy::Adaptive] {
+            let mut nlp = Tiny::new(-1.0, false);
+            nlp.disc = 0.2;
+            let r = IpmSolver::new(IpmSettings { mu_strategy: strategy, ..Default::default() }).solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
+            assert_eq!(r.status, Status::Infeasible, "{strategy:?}: {:?}", r.stats);
+            assert!(r.stats.iterations + r.stats.restoration_iterations <= 60, "{strategy:?}: {:?}", r.stats);
+            assert!(r.stats.restoration_iterations > 0, "{strategy:?}: {:?}", r.stats);
+            let t = 0.428416;
+            assert!((16.0 * t * t * t + 6.4 * t - 4.0f64).abs() < 1e-3);
+            assert!((r.x[0] - t).abs() < 1e-2 && (r.x[1] - t).abs() < 1e-2, "{strategy:?}: x = {:?}", r.x);
+        }
     }
 
     #[test]

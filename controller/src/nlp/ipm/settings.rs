@@ -28,10 +28,10 @@ pub struct IpmSettings {
     pub mu_init_warm: f64,
     pub mu_warm_min: f64,
     /// The barrier parameter's update from a cold start (default [`MuStrategy::Monotone`]; the
-    /// adaptive update takes Ch. 6 (1 x 8) in 31 instead of 70 iterations but is not better
-    /// over the catalog and fails a nonconvex test problem the monotone rule solves, having
-    /// no restoration phase to fall back on: `docs/ocp-solvers.md`). The MPC's settings choose
-    /// the adaptive update (`mpc::constant_speed::Settings::ipm`: better in closed loop).
+    /// adaptive update takes Ch. 6 (1 x 8) in 33 instead of 54 iterations but is not better
+    /// over the catalog, and it solves the nonconvex test problem only with the restoration
+    /// phase: `docs/ocp-solvers.md`). The MPC's settings choose the adaptive update
+    /// (`mpc::constant_speed::Settings::ipm`: better in closed loop).
     pub mu_strategy: MuStrategy,
     /// The same from a warm start (with multipliers; default [`MuStrategy::Monotone`]: the
     /// barrier starts where the warm point is centred and decreases from there; the adaptive
@@ -65,6 +65,11 @@ pub struct IpmSettings {
     /// Steps that end as `Infeasible` after this many consecutive iterations in which the
     /// line search needed the violation to decrease and it barely did (default 15).
     pub infeasible_iter: usize,
+    /// Where the line search finds no acceptable step, try the feasibility restoration phase
+    /// (`restoration.rs`) instead of ending (default true), at most `max_restorations` times
+    /// a solve (default 5).
+    pub restoration: bool,
+    pub max_restorations: usize,
     /// Print one line per iteration to stderr (default false).
     pub verbose: bool,
 }
@@ -97,6 +102,8 @@ impl Default for IpmSettings {
             constr_mult_init_max: 1e3,
             max_soc: 4,
             infeasible_iter: 15,
+            restoration: true,
+            max_restorations: 5,
             verbose: false,
         }
     }
@@ -144,4 +151,4 @@ settings_builder!(IpmSettingsBuilder => IpmSettings { max_iter: usize, time_limi
     tol_complementarity: f64, acceptable_stationarity: f64, acceptable_feasibility: f64,
     acceptable_complementarity: f64, acceptable_iter: usize, mu_init: f64, mu_init_warm: f64, mu_warm_min: f64, mu_strategy: MuStrategy, mu_strategy_warm: MuStrategy, mehrotra_corrector: bool, mu_oracle: MuOracle, adaptive_mu_safeguard_factor: f64,
     kappa_mu: f64, theta_mu: f64, tau_min: f64, bound_push: f64, bound_push_warm: f64,
-    constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, verbose: bool });
+    constr_mult_init_max: f64, max_soc: usize, infeasible_iter: usize, restoration: bool, max_restorations: usize, verbose: bool });
