@@ -1030,23 +1030,23 @@ mod tests {
     #[test]
     fn nonconvex_and_rank_deficient_problems_converge_to_the_minimum() {
         for strategy in [MuStrategy::Monotone, MuStrategy::Adaptive] {
-        for (a, duplicate) in [(2.0, false), (-1.0, false), (-1.0, true), (2.0, true)] {
-            let nlp = Tiny::new(a, duplicate);
-            let settings = IpmSettings { mu_strategy: strategy, ..Default::default() };
-            let r = IpmSolver::new(settings).solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
-            assert_eq!(r.status, Status::Converged, "{strategy:?}, a = {a}, duplicate = {duplicate}: {:?}", r.stats);
-            let best = exact_minimum(a);
-            assert!((r.objective - best).abs() < 1e-7 * best.abs().max(1.0), "a = {a}: J = {} against {best}", r.objective);
-            assert!((r.x[0] + r.x[1] - 1.0).abs() < 1e-8);
-            if strategy == MuStrategy::Adaptive && a < 0.0 {
-                assert!(r.stats.restoration_iterations > 0, "{:?}", r.stats);
+            for (a, duplicate) in [(2.0, false), (-1.0, false), (-1.0, true), (2.0, true)] {
+                let nlp = Tiny::new(a, duplicate);
+                let settings = IpmSettings { mu_strategy: strategy, ..Default::default() };
+                let r = IpmSolver::new(settings).solve(&nlp, &WarmStart { x: vec![0.3, 0.1], ..Default::default() });
+                assert_eq!(r.status, Status::Converged, "{strategy:?}, a = {a}, duplicate = {duplicate}: {:?}", r.stats);
+                let best = exact_minimum(a);
+                assert!((r.objective - best).abs() < 1e-7 * best.abs().max(1.0), "a = {a}: J = {} against {best}", r.objective);
+                assert!((r.x[0] + r.x[1] - 1.0).abs() < 1e-8);
+                if strategy == MuStrategy::Adaptive && a < 0.0 {
+                    assert!(r.stats.restoration_iterations > 0, "{:?}", r.stats);
+                }
+                if a < 0.0 || duplicate {
+                    // The corrections cost factorisations beyond one per iteration (plus the
+                    // least-squares multipliers'): the inertia test did reject matrices.
+                    assert!(r.stats.qp_iterations as usize > r.stats.iterations + 1, "{:?}", r.stats);
+                }
             }
-            if a < 0.0 || duplicate {
-                // The corrections cost factorisations beyond one per iteration (plus the
-                // least-squares multipliers'): the inertia test did reject matrices.
-                assert!(r.stats.qp_iterations as usize > r.stats.iterations + 1, "{:?}", r.stats);
-            }
-        }
         }
     }
 

@@ -96,6 +96,14 @@ pub(super) fn restore<P: Nlp + ?Sized>(
     let mut sq = violation(kind, cx.cl, &c, &s, &mut r);
     let mut rho = cx.mu.sqrt().max(1e-8);
     let mut stalled = 0;
+    // Where the violation stops decreasing: infeasible unless it is already within tolerance.
+    let stationary = |x: Vec<f64>, s: Vec<f64>, sq: f64, iterations: usize| {
+        if sq.sqrt() > cx.tol_feasibility {
+            Outcome::Infeasible { x, s, iterations }
+        } else {
+            Outcome::Failed { iterations }
+        }
+    };
     let (mut xt, mut st, mut ct, mut rt) = (vec![0.0; n], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
     let mut rhs = vec![0.0; nf + m];
     let (mut dx, mut ds) = (vec![0.0; n], vec![0.0; m]);
@@ -110,7 +118,7 @@ pub(super) fn restore<P: Nlp + ?Sized>(
         h
     };
     for it in 1..=MAX_ITER {
-        let jac_used: Vec<f64> = jac.iter().zip(cx.structure).map(|(&v, &(i, _))| if kind[i] == RowKind::Free { 0.0 } else { v }).collect();
+        let jac_used = super::masked_jac(&jac, cx.structure, kind);
         let dxd: Vec<f64> = cx.free_vars.iter().map(|&j| rho + barrier_hess(xb, j, x[j])).collect();
         let sig_s: Vec<f64> = (0..m).map(|i| rho + barrier_hess(sb, i, s[i])).collect();
         let dc: Vec<f64> = (0..m)
@@ -164,7 +172,7 @@ pub(super) fn restore<P: Nlp + ?Sized>(
             rho *= 10.0;
             stalled += 1;
             if rho > 1e10 || stalled >= STALL_STEPS {
-                return if sq.sqrt() > cx.tol_feasibility { Outcome::Infeasible { x, s, iterations: it } } else { Outcome::Failed { iterations: it } };
+                return stationary(x, s, sq, it);
             }
             continue;
         }
@@ -179,7 +187,7 @@ pub(super) fn restore<P: Nlp + ?Sized>(
             return Outcome::Restored { x, s, c, f, grad, jac, iterations: it };
         }
         if stalled >= STALL_STEPS {
-            return if sq.sqrt() > cx.tol_feasibility { Outcome::Infeasible { x, s, iterations: it } } else { Outcome::Failed { iterations: it } };
+            return stationary(x, s, sq, it);
         }
     }
     Outcome::Infeasible { x, s, iterations: MAX_ITER }
