@@ -142,7 +142,7 @@ impl Settings {
                 mu_strategy: MuStrategy::Adaptive,
                 // Without the restoration phase: in closed loop (Ch. 5, test cases 1-3) it
                 // changed no outcome, and the OCPs it restored were mostly out of reach and
-                // ran on to the iteration limit instead of ending `Infeasible` quickly: 8-13 %
+                // ran on to the iteration limit instead of ending `Infeasible` quickly: 0.5-13 %
                 // more interior-point iterations per run (docs/ocp-solvers.md).
                 restoration: false,
                 verbose: std::env::var_os("AGV_IPM_VERBOSE").is_some(),

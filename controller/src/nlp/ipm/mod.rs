@@ -454,16 +454,10 @@ impl IpmSolver {
                         f = fr;
                         grad = gr;
                         jac = jr;
-                        // Bound multipliers centred at mu, constraint multipliers reset.
-                        for j in 0..n {
-                            p.zl[j] = if xb.has_lo[j] { mu / xb.gap_lo(j, p.x[j]) } else { 0.0 };
-                            p.zu[j] = if xb.has_hi[j] { mu / xb.gap_hi(j, p.x[j]) } else { 0.0 };
-                        }
-                        for i in 0..m {
-                            p.vl[i] = if sb.has_lo[i] { mu / sb.gap_lo(i, p.s[i]) } else { 0.0 };
-                            p.vu[i] = if sb.has_hi[i] { mu / sb.gap_hi(i, p.s[i]) } else { 0.0 };
-                            p.lam[i] = 0.0;
-                        }
+                        // Bound multipliers centred at mu (gap * z = mu), constraint multipliers reset.
+                        xb.centred_multipliers(&p.x, |_| 0.0, mu, &mut p.zl, &mut p.zu);
+                        sb.centred_multipliers(&p.s, |_| 0.0, mu, &mut p.vl, &mut p.vu);
+                        p.lam.fill(0.0);
                         infeasible_count = 0;
                         continue;
                     }

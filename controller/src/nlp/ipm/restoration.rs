@@ -151,6 +151,7 @@ pub(super) fn restore<P: Nlp + ?Sized>(
             .min(fraction_to_boundary(cx.tau, &s, &ds, &sb.lo, &sb.hi, &sb.has_lo, &sb.has_hi));
         let mut alpha = alpha_max;
         let mut taken = false;
+        let mut sq_t = sq;
         for _ in 0..8 {
             for j in 0..n {
                 xt[j] = x[j] + alpha * dx[j];
@@ -159,7 +160,7 @@ pub(super) fn restore<P: Nlp + ?Sized>(
                 st[i] = s[i] + alpha * ds[i];
             }
             if nlp.eval(&xt, &mut ct).is_ok() {
-                let sq_t = violation(kind, cx.cl, &ct, &st, &mut rt);
+                sq_t = violation(kind, cx.cl, &ct, &st, &mut rt);
                 if sq_t.is_finite() && sq_t <= (1.0 - 1e-4 * alpha) * sq {
                     taken = true;
                     stalled = if sq_t > (1.0 - STALL_DECREASE) * sq { stalled + 1 } else { 0 };
@@ -182,7 +183,9 @@ pub(super) fn restore<P: Nlp + ?Sized>(
         let Ok(f) = nlp.eval_derivs(&x, &mut grad, &mut c, &mut jac) else {
             return Outcome::Failed { iterations: it };
         };
-        sq = violation(kind, cx.cl, &c, &s, &mut r);
+        // The violation at the accepted trial point (c there is the trial's ct).
+        std::mem::swap(&mut r, &mut rt);
+        sq = sq_t;
         if accept(&x, &s, &c, f) {
             return Outcome::Restored { x, s, c, f, grad, jac, iterations: it };
         }
@@ -190,5 +193,5 @@ pub(super) fn restore<P: Nlp + ?Sized>(
             return stationary(x, s, sq, it);
         }
     }
-    Outcome::Infeasible { x, s, iterations: MAX_ITER }
+    stationary(x, s, sq, MAX_ITER)
 }
