@@ -194,19 +194,19 @@ class VariableSpeed:
     def dynamics(self, x, u, p):
         return dyn_3dof(self.m["vehicle"], x, u)
 
-    def n_path(self, p):
-        return 4 + len(p) // 3
+    def n_path(self, p):  # p = [rear-load floor kN, A1, B1, C1, ...]
+        return 4 + (len(p) - 1) // 3
 
     def path(self, x, u, p):
         veh = self.m["vehicle"]
         rl, rr = rear_loads(veh, x)
         pv = veh["params"]
-        return [rl * 1e-3, rr * 1e-3, x[7] - poly3(pv["ax_max_poly"], x[3]), poly3(pv["ax_min_poly"], x[3]) - x[7]] + region(x[0], x[1], p)
+        return [rl * 1e-3, rr * 1e-3, x[7] - poly3(pv["ax_max_poly"], x[3]), poly3(pv["ax_min_poly"], x[3]) - x[7]] + region(x[0], x[1], p[1:])
 
     def lagrange(self, x, u, p):
         m = self.m
         rl, rr = rear_loads(m["vehicle"], x)
-        soft = ca.tanh((rl - m["fz_a"]) / (-m["fz_b"])) + ca.tanh((rr - m["fz_a"]) / (-m["fz_b"]))
+        soft = ca.tanh((rl - m["fz_a"]) / (-m["fz_b"])) + ca.tanh((rr - m["fz_a"]) / (-m["fz_b"])) + 2.0  # 1 + tanh per tire
         cf = x[6] * x[6] * m["w_delta"] + u[0] * u[0] * m["w_gamma"] + u[1] * u[1] * m["w_j"]
         return line_term(m["target"], x[0], x[1]) * m["w_dt"] + soft * m["w_fz"] + cf * m["w_cf"]
 

@@ -4,7 +4,8 @@
 use crate::characterize::Limits;
 use crate::control::ControllerKind;
 use crate::fmu::Fmu;
-use crate::mpc::constant_speed;
+use crate::control::Controller;
+use crate::mpc::{constant_speed, variable_speed};
 use crate::scenario::checks;
 use crate::scenario::Scenario;
 use crate::sim::closed_loop::{self, LowLevel, Outcome};
@@ -99,9 +100,25 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     pub controller: Option<ControllerKind>,
     /// How the plant's longitudinal inputs are made: torque (wheel torque, Ch. 3, 5) or pedal
-    /// (throttle and brake through the plant's powertrain and brake, Ch. 6-7).
-    #[arg(long, value_enum, default_value_t = LowLevel::Torque)]
-    pub low_level: LowLevel,
+    /// (throttle and brake through the plant's powertrain and brake, Ch. 6-7) [default: the
+    /// scenario's `low_level`, else torque].
+    #[arg(long, value_enum)]
+    pub low_level: Option<LowLevel>,
+    /// Variable speed: where the acceleration limits (6.17)-(6.18) come from, this plant's
+    /// characterisation or the thesis's c1..c8.
+    #[arg(long, value_enum, default_value_t = variable_speed::AccelLimits::Plant)]
+    pub accel_limits: variable_speed::AccelLimits,
+    /// Variable speed: U_threshold of (6.31), the highest speed at the end of every plan
+    /// [m/s] [default: the scenario's start speed].
+    #[arg(long)]
+    pub u_threshold: Option<f64>,
+    /// Variable speed: the initial U of every plan, from the previous plan (6.30) or measured.
+    #[arg(long, value_enum, default_value_t = variable_speed::InitialSpeed::Plan)]
+    pub initial_speed: variable_speed::InitialSpeed,
+    /// Variable speed: F_z,threshold of (6.27), the lowest predicted rear wheel load [N]
+    /// [default: 1000, Table 6.1].
+    #[arg(long)]
+    pub fz_threshold: Option<f64>,
     /// Write every OCP the MPC solves as JSON into DIR (vehicle state, the region sequence's
     /// polygons, the initial guess, the result, the solver status and residuals).
     #[arg(long, value_name = "DIR")]
@@ -167,21 +184,47 @@ pub fn run(args: RunArgs) -> Result<u8> {
             kind.name()
         );
     }
-    match kind {
-        ControllerKind::ConstantSpeed => {}
-        other => anyhow::bail!(
-            "scenario {} is for the {} controller, which agv does not have yet; \
-             `--controller constant-speed` runs the Chapter 5 NLMPC on it",
-            scenario.name,
-            other.name()
-        ),
-    }
     let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
-    cfg.low_level = args.low_level;
-    let mut mpc = constant_speed::Config::for_scenario(&cfg.scenario, cfg.speed, cfg.lidar_range, &limits);
+    cfg.low_level = args.low_level.or(cfg.scenario.low_level).unwrap_or_default();
     if let Some(t) = args.time_limit {
         cfg.time_limit = checks::time_limit(t, "--time-limit")?;
     }
+    let mut controller: Box<dyn Controller> = match kind {
+        ControllerKind::ConstantSpeed => Box::new(constant_speed_controller(&args, &cfg, &limits)?),
+        ControllerKind::VariableSpeed => Box::new(variable_speed_controller(&args, &cfg, &limits)?),
+        other => anyhow::bail!(
+            "scenario {} is for the {} controller, which agv does not have yet; \
+             `--controller constant-speed` runs the Chapter 5 NLMPC on it",
+            cfg.scenario.name,
+            other.name()
+        ),
+    };
+    // The settings together (the scenario's safety margin against --lidar-range).
+    cfg.validate()?;
+    let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
+    let out = args.out.unwrap_or_else(|| {
+        PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range))
+    });
+    let res = closed_loop::run(&fmu, &cfg, controller.as_mut())?;
+    results::write(&res, &cfg, &out)?;
+    let s = &res.summary;
+    // Written, not printed: a closed pipe (`agv run ... | head -1`) is an error `main` ignores,
+    // not a panic.
+    let mut stdout = std::io::stdout().lock();
+    writeln!(stdout, "{}: {:?} ({}) after {:.2} s; min body clearance {:.2} m, min tire load {:.0} N; {} OCPs, median solve {:.1} ms, max {:.1} ms; {} fail-safe steps; {:.1}x real time",
+        s.scenario, s.outcome, s.ended_by, s.sim_time, s.min_clearance, s.min_tire_load, s.ocp_count, s.median_solve_ms, s.max_solve_ms, s.failsafe_count, s.real_time_factor)?;
+    writeln!(stdout, "results: {}", out.display())?;
+    writeln!(stdout, "plot:    {}", out.join("plot.png").display())?;
+    Ok(exit_code(s.outcome))
+}
+
+/// The constant-speed NLMPC (Ch. 5) with the flags applied.
+fn constant_speed_controller(
+    args: &RunArgs,
+    cfg: &closed_loop::RunConfig,
+    limits: &Limits,
+) -> Result<crate::mpc::Nlmpc<constant_speed::ConstantSpeed>> {
+    let mut mpc = constant_speed::Config::for_scenario(&cfg.scenario, cfg.speed, cfg.lidar_range, limits);
     if let Some(t) = args.horizon_max {
         mpc.set_horizon_max(checks::horizon_max(t, "--horizon-max")?);
     }
@@ -217,17 +260,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
         mpc.driver.least_violation_max = checks::non_negative(v, "--least-violation-max", "m")?;
     }
     if let Some(m) = &args.fallback_margins {
-        let v: Vec<f64> = m
-            .split(',')
-            .map(str::trim)
-            .filter(|x| !x.is_empty())
-            .map(str::parse::<f64>)
-            .collect::<Result<_, _>>()
-            .with_context(|| format!("--fallback-margins {m}: expected metres separated by commas"))?;
-        for x in &v {
-            checks::non_negative(*x, "--fallback-margins", "m")?;
-        }
-        mpc.driver.reduced_margins = v;
+        mpc.driver.reduced_margins = parse_margins(m)?;
     }
     if let Some(b) = args.target_box {
         mpc.ocp.sigma_plan = checks::target_box(b, mpc.ocp.sigma, "--target-box")?;
@@ -239,34 +272,106 @@ pub fn run(args: RunArgs) -> Result<u8> {
         mpc.ocp.w_heading_box = checks::non_negative(w, "--w-heading-box", "")?;
     }
     mpc.driver.dump_ocp = args.dump_ocp.clone();
-    // The settings together (the scenario's safety margin against --lidar-range, the derived
-    // horizons).
-    cfg.validate()?;
+    for (set, flag) in [
+        (args.u_threshold.is_some(), "--u-threshold"),
+        (args.fz_threshold.is_some(), "--fz-threshold"),
+        (args.initial_speed != Default::default(), "--initial-speed"),
+        (args.accel_limits != Default::default(), "--accel-limits"),
+    ] {
+        anyhow::ensure!(!set, "{flag} is a setting of the variable-speed controller");
+    }
     mpc.validate()?;
-    let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
-    let out = args.out.unwrap_or_else(|| {
-        PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range))
-    });
     log::info!(
-        "running {} at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s",
+        "running {} with the constant-speed NLMPC at {} m/s, R_LIDAR {} m, T_p,max {:.2} s, T_e {:.2} s",
         cfg.scenario.name,
         cfg.speed,
         cfg.lidar_range,
         mpc.ocp.horizon_max,
         mpc.driver.execution
     );
-    let mut controller = mpc.controller(&cfg.scenario, cfg.lidar_range);
-    let res = closed_loop::run(&fmu, &cfg, &mut controller)?;
-    results::write(&res, &cfg, &out)?;
-    let s = &res.summary;
-    // Written, not printed: a closed pipe (`agv run ... | head -1`) is an error `main` ignores,
-    // not a panic.
-    let mut stdout = std::io::stdout().lock();
-    writeln!(stdout, "{}: {:?} ({}) after {:.2} s; min body clearance {:.2} m, min tire load {:.0} N; {} OCPs, median solve {:.1} ms, max {:.1} ms; {} fail-safe steps; {:.1}x real time",
-        s.scenario, s.outcome, s.ended_by, s.sim_time, s.min_clearance, s.min_tire_load, s.ocp_count, s.median_solve_ms, s.max_solve_ms, s.failsafe_count, s.real_time_factor)?;
-    writeln!(stdout, "results: {}", out.display())?;
-    writeln!(stdout, "plot:    {}", out.join("plot.png").display())?;
-    Ok(exit_code(s.outcome))
+    Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
+}
+
+/// The variable-speed NLMPC (Ch. 6) with the flags applied; the flags of the Ch. 5 cost and
+/// model are refused.
+fn variable_speed_controller(
+    args: &RunArgs,
+    cfg: &closed_loop::RunConfig,
+    limits: &Limits,
+) -> Result<crate::mpc::Nlmpc<variable_speed::VariableSpeed>> {
+    checks::variable_speed(cfg.speed, "start speed")?;
+    for (set, flag) in [
+        (args.weights.is_some(), "--weights"),
+        (args.horizon_min.is_some(), "--horizon-min"),
+        (args.w_heading_box.is_some(), "--w-heading-box"),
+        (args.mpc_tire != crate::models::LateralTire::Pacejka, "--mpc-tire"),
+        (args.constant_axle_loads, "--constant-axle-loads"),
+    ] {
+        anyhow::ensure!(!set, "{flag} is a setting of the constant-speed controller");
+    }
+    let mut mpc = variable_speed::Config::for_scenario(&cfg.scenario, cfg.lidar_range, limits);
+    if let Some(u) = args.u_threshold {
+        mpc.ocp.u_threshold = checks::variable_speed(u, "--u-threshold")?;
+    }
+    mpc.ocp.set_accel_limits(args.accel_limits, limits);
+    mpc.ocp.initial_speed = args.initial_speed;
+    if let Some(f) = args.fz_threshold {
+        mpc.ocp.fz_threshold = checks::non_negative(f, "--fz-threshold", "N")?;
+    }
+    if let Some(t) = args.horizon_max {
+        mpc.ocp.horizon_max = checks::horizon_max(t, "--horizon-max")?;
+    }
+    if let Some(t) = args.execution {
+        let t = checks::execution(t, mpc.ocp.horizon_max, "--execution")?;
+        mpc.driver.execution = (t / 0.01).round() * 0.01;
+    }
+    if let Some(b) = args.solve_budget {
+        let b = checks::solve_budget(b, "--solve-budget")?;
+        mpc.driver.nlp.sqp.time_limit = b;
+        mpc.driver.nlp.ipm.time_limit = b;
+    }
+    mpc.driver.nlp.solver = args.nlp_solver;
+    if let Some(b) = args.ipm_barrier {
+        mpc.driver.nlp.ipm.mu_strategy = b;
+    }
+    if let Some(v) = args.least_violation_max {
+        mpc.driver.least_violation_max = checks::non_negative(v, "--least-violation-max", "m")?;
+    }
+    if let Some(m) = &args.fallback_margins {
+        mpc.driver.reduced_margins = parse_margins(m)?;
+    }
+    if let Some(b) = args.target_box {
+        mpc.ocp.sigma_plan = checks::target_box(b, mpc.ocp.sigma, "--target-box")?;
+    }
+    mpc.ocp.drag_load_transfer = !args.no_drag_load_transfer;
+    mpc.driver.dump_ocp = args.dump_ocp.clone();
+    mpc.validate()?;
+    log::info!(
+        "running {} with the variable-speed NLMPC from {} m/s, U_threshold {} m/s, R_LIDAR {} m, T_p in [{:.2}, {:.2}] s, T_e {:.2} s",
+        cfg.scenario.name,
+        cfg.speed,
+        mpc.ocp.u_threshold,
+        cfg.lidar_range,
+        mpc.ocp.horizon_min,
+        mpc.ocp.horizon_max,
+        mpc.driver.execution
+    );
+    Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
+}
+
+/// `--fallback-margins M1,M2,...` [m]; "" is none.
+fn parse_margins(m: &str) -> Result<Vec<f64>> {
+    let v: Vec<f64> = m
+        .split(',')
+        .map(str::trim)
+        .filter(|x| !x.is_empty())
+        .map(str::parse::<f64>)
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--fallback-margins {m}: expected metres separated by commas"))?;
+    for x in &v {
+        checks::non_negative(*x, "--fallback-margins", "m")?;
+    }
+    Ok(v)
 }
 
 #[cfg(test)]

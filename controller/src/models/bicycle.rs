@@ -114,6 +114,14 @@ pub struct VariableSpeed3Dof {
     /// the variable-speed study is re-measured with it.
     #[serde(default)]
     pub aero_load_transfer: bool,
+    /// Scale each axle's lateral force by the friction ellipse sqrt(1 - (F_x / mu F_z)^2) with
+    /// the longitudinal force F_x = M_t a_x / 2 per axle (the plant drives and brakes every
+    /// wheel with the same torque). Not in the thesis, whose 3-DoF tires are pure slip: on
+    /// this plant (combined-slip tires) braking in a turn takes lateral grip from the rear,
+    /// whose load the braking lowers, and the truck turns harder than the pure-slip model
+    /// predicts (docs/results/ch6-results.md). Off by default.
+    #[serde(default)]
+    pub combined_slip: bool,
 }
 
 impl Default for VariableSpeed3Dof {
@@ -123,8 +131,23 @@ impl Default for VariableSpeed3Dof {
             tire: LateralTire::Pacejka,
             load_transfer: true,
             aero_load_transfer: false,
+            combined_slip: false,
         }
     }
+}
+
+/// The friction-ellipse factor sqrt(1 - r^2), r = F_x / (mu F_z), of an axle with load `fz`
+/// and longitudinal force `fx`, mu the lateral Magic Formula's peak D / F_z at the per-tire
+/// load; r^2 saturates smoothly below 0.9 so the factor stays above 0.3.
+fn ellipse_factor<S: Scalar>(mf: &crate::models::PacejkaLateral, fz: S, fx: S) -> S {
+    let dfz = (fz * 0.5 - mf.fz0) / mf.fz0;
+    let mu = dfz * mf.pdy2 + mf.pdy1;
+    let r = fx / (mu * fz);
+    let r2 = r * r;
+    let q = r2 / 0.9;
+    let q4 = q * q * q * q;
+    let r2s = r2 / (q4 + 1.0).sqrt().sqrt();
+    (-r2s + 1.0).sqrt()
 }
 
 /// Predicted rear wheel loads [N] (left, right), eqs. (6.22)-(6.26).
@@ -160,7 +183,19 @@ impl VariableSpeed3Dof {
 
     fn forces<S: Scalar>(&self, x: &[S]) -> AxleForces<S> {
         let (uu, v, r, delta, ax) = (x[3], x[4], x[5], x[6], x[7]);
-        axle_forces(&self.params, self.tire, self.load_transfer, self.aero_load_transfer, uu, v, r, delta, ax)
+        let p = &self.params;
+        let f = axle_forces(p, self.tire, self.load_transfer, self.aero_load_transfer, uu, v, r, delta, ax);
+        if !self.combined_slip {
+            return f;
+        }
+        // The axle loads of the tire forces, (2.47)-(2.48) with the drag's transfer as above.
+        let mut dfz = (ax - v * r) * p.k_zx;
+        if self.aero_load_transfer {
+            dfz += p.aero_transfer(uu);
+        }
+        let fx = ax * (0.5 * p.mass);
+        let (fzf, fzr) = (-dfz + p.fz_f0(), dfz + p.fz_r0());
+        AxleForces { fyf: f.fyf * ellipse_factor(&p.tire, fzf, fx), fyr: f.fyr * ellipse_factor(&p.tire, fzr, fx) }
     }
 
     fn dynamics_from<S: Scalar>(&self, x: &[S], u: &[S], f: &AxleForces<S>, dx: &mut [S]) {

@@ -6,7 +6,7 @@
 //! T_p,max = R_LIDAR / U_0 (5.27) and T_e = T_p,max / 15 (Table 5.2).
 
 use super::driver::{DriverSettings, Nlmpc};
-use super::formulation::{Formulation, Job, StepContext};
+use super::formulation::{sequences_with_target, target_region, Formulation, Job, PlanOutputs, StepContext};
 use crate::characterize::Limits;
 use crate::nlp::{IpmSettings, MuStrategy, NlpSettings, NlpSolverKind, SqpSettings};
 use crate::ocp::formulations::{vertex_mean, ConstantSpeedOcp, Target};
@@ -162,11 +162,15 @@ impl Config {
     }
 
     /// [`Self::thesis`] for a scenario: a steering limit the scenario states (`[params]
-    /// delta_max_deg`) replaces the characterisation's delta_max(U_0).
+    /// delta_max_deg`) replaces the characterisation's delta_max(U_0), and its `execution`
+    /// replaces T_e = T_p,max / 15 (Sec. 6.3 runs this controller with 0.5 s).
     pub fn for_scenario(scenario: &Scenario, u0: f64, r_lidar: f64, limits: &Limits) -> Self {
         let mut c = Self::thesis(u0, r_lidar, limits);
         if let Some(d) = scenario.params.delta_max_deg {
             c.ocp.delta_max = d.to_radians();
+        }
+        if let Some(te) = scenario.params.execution {
+            c.driver.execution = (te / 0.01).round().max(1.0) * 0.01;
         }
         c
     }
@@ -233,21 +237,6 @@ impl ConstantSpeed {
         }
         tmin
     }
-
-    /// The region of `sr` that holds the target when the target is within the LIDAR range
-    /// and in the safe region the scan shows: then the box (5.21) replaces the terminal terms
-    /// (Sec. 5.2.4). A target within range but in an obstacle's shadow (or in the safety
-    /// margin) is not detected: its box is outside every region, so an OCP asked to end in
-    /// it is infeasible whatever the sequence; such a target keeps the terminal terms of
-    /// (5.12)/(5.18), as one beyond the range does.
-    fn target_region(&self, st: &crate::control::VehicleState, sr: &SafeRegion) -> Option<usize> {
-        let (tx, ty, _) = self.target;
-        if (tx - st.x).hypot(ty - st.y) > self.r_lidar {
-            return None;
-        }
-        let p = crate::perception::P2::new(tx, ty);
-        sr.regions.iter().find(|r| r.violation(p) <= 0.0).map(|r| r.index)
-    }
 }
 
 impl Formulation for ConstantSpeed {
@@ -267,8 +256,13 @@ impl Formulation for ConstantSpeed {
     }
 
     fn terminal_mode(&self, params: &PerceptionParams, pose: Pose, range: f64) -> TerminalMode {
-        // The extreme trajectories at the OCP's own steering limit.
-        let params = PerceptionParams { delta_max: Some(self.settings.delta_max), ..params.clone() };
+        // The extreme trajectories at the OCP's own steering limit, whatever the scenario's
+        // speed mode (a Ch. 6 field run with this controller for comparison).
+        let params = PerceptionParams {
+            delta_max: Some(self.settings.delta_max),
+            speed_mode: crate::perception::SpeedMode::Constant,
+            ..params.clone()
+        };
         params.terminal_mode(pose, self.settings.speed, range)
     }
 
@@ -277,13 +271,9 @@ impl Formulation for ConstantSpeed {
     /// each sequence's terminal region, the plan to leave through it (a region with arcs on
     /// two sides, the start region beside a block straight ahead, gets one OCP per side).
     fn jobs(&self, ctx: &StepContext, sr: &SafeRegion, graph: &RegionGraph) -> Vec<Job<Terminal>> {
-        let target_region = self.target_region(ctx.state, sr);
-        let mut sequences = graph.sequences.clone();
-        if let (Some(tr), Some(start)) = (target_region, graph.start_region) {
-            if !sequences.iter().any(|q| q.terminal == tr) {
-                sequences.extend(crate::perception::graph::sequence_to(sr, start, tr));
-            }
-        }
+        let (tx, ty, _) = self.target;
+        let target_region = target_region((tx, ty), self.r_lidar, ctx.state, sr);
+        let sequences = sequences_with_target(sr, graph, target_region);
         let in_box = target_region.is_some();
         let kind = match graph.basis {
             crate::perception::TerminalBasis::HypotheticalOpenings => crate::perception::EdgeKind::HypotheticalOpening,
@@ -366,9 +356,10 @@ impl Formulation for ConstantSpeed {
         (ocp, guess)
     }
 
-    fn commands(&self, plan: &Plan, sample: f64) -> (Vec<f64>, Vec<f64>) {
+    fn outputs(&self, plan: &Plan, sample: f64, _execution: f64) -> PlanOutputs {
         let nsteps = (plan.horizon() / sample).floor() as usize;
-        ((0..=nsteps).map(|k| plan.sample(k as f64 * sample).0[5]).collect(), Vec::new())
+        let steering = (0..=nsteps).map(|k| plan.sample(k as f64 * sample).0[5]).collect();
+        PlanOutputs { steering, ..Default::default() }
     }
 }
 
@@ -392,7 +383,7 @@ pub fn corridor_problem() -> crate::ocp::catalog::Problem<ConstantSpeedOcp> {
         .collect();
     let state = crate::control::VehicleState { u: 20.0, ..Default::default() };
     let (ocp, guess) = formulation.ocp(
-        &StepContext { t: 0.0, state: &state },
+        &StepContext { t: 0.0, state: &state, previous: None },
         &regions.iter().collect::<Vec<_>>(),
         &Terminal::default(),
     );

@@ -3,7 +3,7 @@
 //! and falls back where none solved: the polar partition (Sec. 4.4), then reduced safety
 //! margins, then (optionally) the least-violation plan, then the rest of the previous plan.
 
-use super::formulation::{Formulation, Job, StepContext};
+use super::formulation::{Formulation, Job, PlanOutputs, StepContext};
 use super::{SolveRecord, SolveStatus, StepPlan};
 use crate::control::{Commands, Controller, Observation, Step, VehicleState};
 use crate::nlp::{KktCache, NlpSettings, Status, WarmStart};
@@ -82,8 +82,7 @@ struct Solved {
     /// Constraint violation (infinity norm) of a solve that ended `Infeasible`.
     infeasible_violation: Option<f64>,
     path: Vec<(f64, f64)>,
-    steering: Vec<f64>,
-    speed: Vec<f64>,
+    outputs: PlanOutputs,
     horizon: f64,
 }
 
@@ -149,8 +148,10 @@ impl<F: Formulation> Nlmpc<F> {
             Some(s) => StepPlan {
                 t,
                 path: s.path,
-                steering: s.steering,
-                speed: s.speed,
+                steering: s.outputs.steering,
+                speed: s.outputs.speed,
+                rear_loads: s.outputs.rear_loads,
+                handover: s.outputs.handover,
                 horizon: s.horizon,
                 failsafe: reduced.map(|m| {
                     format!(
@@ -167,8 +168,10 @@ impl<F: Formulation> Nlmpc<F> {
                         l.infeasible_violation.unwrap_or(0.0)
                     )),
                     path: l.path,
-                    steering: l.steering,
-                    speed: l.speed,
+                    steering: l.outputs.steering,
+                    speed: l.outputs.speed,
+                    rear_loads: l.outputs.rear_loads,
+                    handover: l.outputs.handover,
                     horizon: l.horizon,
                 },
                 None => {
@@ -234,11 +237,14 @@ impl<F: Formulation> Nlmpc<F> {
                     v
                 };
                 let speed = if p.speed.is_empty() { Vec::new() } else { rest(&p.speed, state.u) };
+                let skip_loads = skip.min(p.rear_loads.len());
                 StepPlan {
                     t,
                     path: p.path.clone(),
                     steering: rest(&p.steering, state.delta),
                     speed,
+                    rear_loads: p.rear_loads[skip_loads..].to_vec(),
+                    handover: Vec::new(),
                     horizon: (p.horizon - (t - p.t)).max(0.0),
                     failsafe: Some(format!("{reason}: rest of the previous plan")),
                 }
@@ -248,6 +254,8 @@ impl<F: Formulation> Nlmpc<F> {
                 path: vec![(state.x, state.y)],
                 steering: vec![state.delta; n],
                 speed: Vec::new(),
+                rear_loads: Vec::new(),
+                handover: Vec::new(),
                 horizon: 0.0,
                 failsafe: Some(format!("{reason}: steering held")),
             },
@@ -264,7 +272,8 @@ impl<F: Formulation> Nlmpc<F> {
         graph: &RegionGraph,
         records: &mut Vec<SolveRecord>,
     ) -> (Option<Solved>, Vec<Solved>) {
-        let jobs = self.formulation.jobs(&StepContext { t, state }, sr, graph);
+        let ctx = StepContext { t, state, previous: self.previous.as_ref() };
+        let jobs = self.formulation.jobs(&ctx, sr, graph);
         if jobs.is_empty() {
             return (None, Vec::new());
         }
@@ -310,7 +319,8 @@ impl<F: Formulation> Nlmpc<F> {
         let started = Instant::now();
         let (seq, terminal) = (&job.sequence.regions[..], job.sequence.terminal);
         let regions: Vec<_> = seq.iter().map(|&ri| &sr.regions[ri]).collect();
-        let (ocp, guess) = self.formulation.ocp(&StepContext { t, state: st }, &regions, &job.variant);
+        let ctx = StepContext { t, state: st, previous: self.previous.as_ref() };
+        let (ocp, guess) = self.formulation.ocp(&ctx, &regions, &job.variant);
         let n = seq.len();
         let record = |status: SolveStatus, objective: f64, iterations: usize| SolveRecord {
             t,
@@ -325,8 +335,7 @@ impl<F: Formulation> Nlmpc<F> {
             record: record(SolveStatus::NotSolved(why), f64::INFINITY, 0),
             infeasible_violation: None,
             path: Vec::new(),
-            steering: Vec::new(),
-            speed: Vec::new(),
+            outputs: PlanOutputs::default(),
             horizon: 0.0,
         };
         let tr = match Transcription::new(ocp) {
@@ -344,13 +353,12 @@ impl<F: Formulation> Nlmpc<F> {
             let label = self.formulation.variant_label(&job.variant);
             dump(dir, t, st, &regions, (seq, terminal, &label), &tr.plan(&warm.x).xy(), &plan.xy(), &res);
         }
-        let (steering, speed) = self.formulation.commands(&plan, self.settings.sample);
+        let outputs = self.formulation.outputs(&plan, self.settings.sample, self.settings.execution);
         Solved {
             record: record(SolveStatus::Solved(res.status), res.objective, res.stats.iterations),
             infeasible_violation: (res.status == Status::Infeasible).then_some(res.stats.residuals.feasibility),
             path: plan.xy(),
-            steering,
-            speed,
+            outputs,
             horizon: plan.horizon(),
         }
     }

@@ -2,6 +2,7 @@
 //! with its initial guess, and the commands of a solved plan. The transcription, the solver
 //! and the fail-safes never know which formulation they serve.
 
+use super::StepPlan;
 use crate::control::VehicleState;
 use crate::ocp::{Guess, Ocp, OcpModel, Plan};
 use crate::perception::{PerceptionParams, Pose, Region, RegionGraph, RegionSequence, SafeRegion, TerminalMode};
@@ -13,6 +14,23 @@ pub struct StepContext<'a> {
     pub t: f64,
     /// The measured state the plan starts from.
     pub state: &'a VehicleState,
+    /// The plan of the previous step, if any (its [`StepPlan::handover`] gives the initial
+    /// values a formulation carries over from plan to plan, (6.30)).
+    pub previous: Option<&'a StepPlan>,
+}
+
+/// What a solved plan hands the driver, sampled at the command sample from the plan's start.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlanOutputs {
+    /// Steering angles [rad].
+    pub steering: Vec<f64>,
+    /// Reference speeds [m/s] (formulations that choose the speed; empty otherwise).
+    pub speed: Vec<f64>,
+    /// Predicted rear wheel loads (left, right) [N] (formulations that predict them).
+    pub rear_loads: Vec<[f64; 2]>,
+    /// The formulation's state at the end of the execution horizon that the next step
+    /// starts from instead of the measurement (empty: none).
+    pub handover: Vec<f64>,
 }
 
 /// One OCP to solve at a step: a region sequence and the formulation's variant of the OCP
@@ -55,8 +73,33 @@ pub trait Formulation: Sync {
         String::new()
     }
 
-    /// The commands of a solved plan at the command sample `sample`, from the plan's start
-    /// to its horizon: steering angles [rad] and, for formulations that choose the speed,
-    /// reference speeds [m/s] (empty otherwise).
-    fn commands(&self, plan: &Plan, sample: f64) -> (Vec<f64>, Vec<f64>);
+    /// The commands and predictions of a solved plan at the command sample `sample`, from
+    /// the plan's start to its horizon, and its handover at the execution horizon `execution`.
+    fn outputs(&self, plan: &Plan, sample: f64, execution: f64) -> PlanOutputs;
+}
+
+/// The region of `sr` that holds the target when the target is within the LIDAR range
+/// `r_lidar` of the vehicle at `st` and in the safe region the scan shows: then the box (5.21)
+/// replaces the terminal terms (Sec. 5.2.4, 6.2.7). A target within range but in an
+/// obstacle's shadow (or in the safety margin) is not detected: its box is outside every
+/// region, so an OCP asked to end in it is infeasible whatever the sequence; such a target
+/// keeps the terminal terms, as one beyond the range does.
+pub fn target_region(target: (f64, f64), r_lidar: f64, st: &VehicleState, sr: &SafeRegion) -> Option<usize> {
+    if (target.0 - st.x).hypot(target.1 - st.y) > r_lidar {
+        return None;
+    }
+    let p = crate::perception::P2::new(target.0, target.1);
+    sr.regions.iter().find(|r| r.violation(p) <= 0.0).map(|r| r.index)
+}
+
+/// The graph's region sequences, with the one to the target's region added when the target
+/// region is not already a terminal region (the box is reachable only through it).
+pub fn sequences_with_target(sr: &SafeRegion, graph: &RegionGraph, target_region: Option<usize>) -> Vec<RegionSequence> {
+    let mut sequences = graph.sequences.clone();
+    if let (Some(tr), Some(start)) = (target_region, graph.start_region) {
+        if !sequences.iter().any(|q| q.terminal == tr) {
+            sequences.extend(crate::perception::graph::sequence_to(sr, start, tr));
+        }
+    }
+    sequences
 }

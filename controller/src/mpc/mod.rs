@@ -16,7 +16,9 @@ pub mod driver;
 pub mod formulation;
 
 pub use driver::{Aggregation, DriverSettings, Nlmpc};
-pub use formulation::{Formulation, Job, StepContext};
+pub mod variable_speed;
+
+pub use formulation::{Formulation, Job, PlanOutputs, StepContext};
 
 use crate::nlp::Status;
 use serde::{Serialize, Serializer};
@@ -80,6 +82,14 @@ pub struct StepPlan {
     /// formulations; empty otherwise).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub speed: Vec<f64>,
+    /// Predicted rear wheel loads (left, right) at the command sample [N] (formulations that
+    /// predict them; empty otherwise).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rear_loads: Vec<[f64; 2]>,
+    /// The formulation's state at the end of the execution horizon the next step starts
+    /// from ([`PlanOutputs::handover`]; empty for a fall-back plan).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub handover: Vec<f64>,
     /// Prediction horizon of the plan [s].
     pub horizon: f64,
     /// Why the step fell back to the previous plan, if it did.

@@ -185,7 +185,7 @@ pub fn ch6_four_region(intervals: usize, degree: usize) -> Problem<VariableSpeed
         .map(|r| {
             Phase::new(8, 2, degree)
                 .mesh(intervals, degree)
-                .params(region_rows(r))
+                .params(VariableSpeedOcp::phase_params(1000.0, &region_rows(r)))
                 .state_bounds(xl.clone(), xh.clone())
                 .control_bounds(ul.clone(), uh.clone())
                 .duration(0.05, 20.0)

@@ -321,26 +321,41 @@ impl VariableSpeedOcp {
 }
 
 impl VariableSpeedOcp {
+    /// The phase parameters: the rear-load floor [N] of the phase, then the region's rows.
+    pub fn phase_params(floor: f64, rows: &[f64]) -> Vec<f64> {
+        let mut p = Vec::with_capacity(rows.len() + 1);
+        p.push(floor * 1e-3);
+        p.extend_from_slice(rows);
+        p
+    }
+
     fn path_from<S: Scalar>(&self, x: &[S], p: &[f64], loads: &RearLoads<S>, g: &mut [S]) {
-        // Rear wheel loads in kN, (6.27)-(6.28): >= F_z,threshold.
+        // Rear wheel loads in kN, (6.27) with both signs (the corrected (6.28)): >= the floor.
         g[0] = loads.rl * 1e-3;
         g[1] = loads.rr * 1e-3;
         // Acceleration limits (6.15) with (6.17)-(6.18).
         let pv = &self.vehicle.params;
         g[2] = x[7] - pv.ax_max(x[3]);
         g[3] = pv.ax_min(x[3]) - x[7];
-        region(x[0], x[1], p, &mut g[VS_PATH..]); // (6.5) = (6.19)
+        region(x[0], x[1], &p[1..], &mut g[VS_PATH..]); // (6.5) = (6.19)
     }
 
     fn lagrange_from<S: Scalar>(&self, x: &[S], u: &[S], loads: &RearLoads<S>) -> S {
-        // Integral terms of (6.33).
-        let soft = ((loads.rl - self.fz_a) / (-self.fz_b)).tanh() + ((loads.rr - self.fz_a) / (-self.fz_b)).tanh();
+        // Integral terms of (6.33). The soft wheel-load term is 1 + tanh(-(F - F_z,a) / F_z,b)
+        // per rear tire, not the printed tanh alone: that one is -1 at healthy loads, so
+        // -2 w_fz per second of horizon outweighs w_t and rewards the slowest plan; shifted,
+        // it is 0 at healthy loads, 1 at F_z,a and about 2 at F_z,threshold (Fig. 6.7).
+        let soft = ((loads.rl - self.fz_a) / (-self.fz_b)).tanh()
+            + ((loads.rr - self.fz_a) / (-self.fz_b)).tanh()
+            + 2.0;
         let cf = x[6] * x[6] * self.w_delta + u[0] * u[0] * self.w_gamma + u[1] * u[1] * self.w_j;
         line_term(&self.target, x[0], x[1]) * self.w_dt + soft * self.w_fz + cf * self.w_cf
     }
 }
 
-/// Number of model path constraints of [`VariableSpeedOcp`] before the region rows.
+/// Number of model path constraints of [`VariableSpeedOcp`] before the region rows. Its
+/// phase parameters are [floor, A_1, B_1, C_1, ...] ([`VariableSpeedOcp::phase_params`]): the
+/// rear-load floor in kN, F_z,threshold except where the measured start is below it.
 const VS_PATH: usize = 4;
 
 impl OcpModel for VariableSpeedOcp {
@@ -351,7 +366,7 @@ impl OcpModel for VariableSpeedOcp {
         VariableSpeed3Dof::NU
     }
     fn n_path(&self, p: &[f64]) -> usize {
-        VS_PATH + p.len() / 3
+        VS_PATH + p.len().saturating_sub(1) / 3
     }
     fn n_event(&self) -> usize {
         1 + if self.lidar_range.is_some() { 1 } else { 0 } + if self.target.in_range { 2 } else { 0 }
@@ -363,11 +378,12 @@ impl OcpModel for VariableSpeedOcp {
         let loads = self.vehicle.rear_loads(x);
         self.path_from(x, p, &loads, g);
     }
-    fn path_bounds(&self, _p: &[f64], lo: &mut [f64], hi: &mut [f64]) {
+    fn path_bounds(&self, p: &[f64], lo: &mut [f64], hi: &mut [f64]) {
         lo.fill(f64::NEG_INFINITY);
         hi.fill(0.0);
-        lo[0] = self.fz_threshold * 1e-3;
-        lo[1] = self.fz_threshold * 1e-3;
+        let floor = p.first().copied().unwrap_or(self.fz_threshold * 1e-3);
+        lo[0] = floor;
+        lo[1] = floor;
         hi[0] = f64::INFINITY;
         hi[1] = f64::INFINITY;
     }

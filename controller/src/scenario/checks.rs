@@ -47,6 +47,21 @@ fn within(v: f64, (lo, hi): (f64, f64), name: &str, unit: &str, why: &str) -> Re
     Ok(v)
 }
 
+/// Speed bounds U_min, U_max of the variable-speed controller [m/s] (Table 6.1).
+pub const VARIABLE_SPEED: (f64, f64) = (5.0, 29.0);
+
+/// A speed the variable-speed controller plans with (start speed, U_threshold) [m/s].
+pub fn variable_speed(v: f64, name: &str) -> Result<f64> {
+    within(
+        v,
+        VARIABLE_SPEED,
+        name,
+        "m/s",
+        "the variable-speed controller's speed bounds U_min, U_max of Table 6.1; 29 m/s is \
+         about the plant's top speed under full throttle",
+    )
+}
+
 /// Constant speed U_0 [m/s].
 pub fn speed(v: f64, name: &str) -> Result<f64> {
     within(

@@ -14,6 +14,7 @@
 //! controller = "constant-speed"  # the controller it is written for: constant-speed (Ch. 5),
 //!                                # variable-speed (Ch. 6), exhaustive-search (Ch. 3);
 //!                                # default: from params.speed_mode
+//! low_level = "torque"           # or "pedal": throttle and brake into the powertrain (Ch. 6-7)
 //!
 //! [start]                        # required: LIDAR (front centre) pose and speed
 //! x = 0.0
@@ -42,6 +43,7 @@
 //! speed_mode = "constant"        # or "variable" (terminal regions)
 //! reach_model = "two_dof"        # or "kinematic" (extreme trajectories)
 //! delta_max_deg = 3.18           # steering limit; default delta_max(U_0) of the limits file
+//! execution = 0.5                # T_e, s; default the controller's (Table 5.2: T_p,max / 15)
 //! wheelbase = 3.30               # m
 //! horizon_factor = 1.2           # fan length / R_LIDAR
 //!
@@ -114,6 +116,10 @@ pub struct Params {
     pub reach_model: ReachModel,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_max_deg: Option<f64>,
+    /// Execution horizon T_e [s] for every controller run on the scenario (Sec. 6.3 runs both
+    /// NLMPCs with 0.5 s); default the controller's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub execution: Option<f64>,
     pub wheelbase: f64,
     pub horizon_factor: f64,
 }
@@ -131,6 +137,7 @@ impl Default for Params {
             speed_mode: p.speed_mode,
             reach_model: p.reach_model,
             delta_max_deg: None,
+            execution: None,
             wheelbase: p.wheelbase,
             horizon_factor: p.horizon_factor,
         }
@@ -202,6 +209,10 @@ pub struct Scenario {
     /// The controller the scenario is written for (default: from `params.speed_mode`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub controller: Option<ControllerKind>,
+    /// How the plant's longitudinal inputs are made (default torque; the Ch. 6-7 fields drive
+    /// the powertrain through the pedals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub low_level: Option<crate::sim::closed_loop::LowLevel>,
     pub start: Start,
     pub target: Target,
     #[serde(default)]
@@ -294,6 +305,9 @@ impl Scenario {
             if !(d > 0.0 && d <= 45.0) {
                 bail!("params.delta_max_deg {d}: must be in (0, 45] deg");
             }
+        }
+        if let Some(t) = p.execution {
+            checks::execution(t, checks::HORIZON_MAX.1, "params.execution")?;
         }
         checks::positive(p.wheelbase, "params.wheelbase", "m")?;
         if !(p.horizon_factor >= 1.0 && p.horizon_factor <= 5.0) {

@@ -42,9 +42,13 @@ pub struct PlantOutputs {
     pub alpha: [f64; 4],
     /// Wheel-cylinder pressure [Pa].
     pub brake_pressure: f64,
+    /// Engine speed [rad/s].
+    pub engine_speed: f64,
+    /// Engaged gear (1-4).
+    pub gear: i32,
 }
 
-const OUTPUT_NAMES: [&str; 19] = [
+const OUTPUT_NAMES: [&str; 20] = [
     "x",
     "y",
     "X",
@@ -64,6 +68,7 @@ const OUTPUT_NAMES: [&str; 19] = [
     "alpha_rl",
     "alpha_rr",
     "brake_pressure",
+    "engine_speed",
 ];
 const INPUT_NAMES: [&str; 4] = ["steering_angle", "throttle", "brake", "drive_torque"];
 
@@ -102,7 +107,7 @@ pub fn check_required(fmu: &Fmu) -> Result<()> {
     for name in INPUT_NAMES
         .iter()
         .chain(OUTPUT_NAMES.iter())
-        .chain(["use_powertrain", "initial_speed", "initial_x", "initial_y", "initial_yaw"].iter())
+        .chain(["gear", "use_powertrain", "initial_speed", "initial_x", "initial_y", "initial_yaw"].iter())
     {
         if md.variable(name).is_none() {
             bail!("the FMU {} lacks the required variable '{name}'", fmu.path().display());
@@ -115,8 +120,9 @@ pub fn check_required(fmu: &Fmu) -> Result<()> {
 pub struct PlantFmu {
     inst: FmuInstance,
     input_vrs: [u32; 4],
-    output_vrs: [u32; 19],
-    buf: [f64; 19],
+    output_vrs: [u32; 20],
+    buf: [f64; 20],
+    gear_vr: u32,
     outputs: PlantOutputs,
     time: f64,
 }
@@ -143,17 +149,28 @@ impl PlantFmu {
         for (slot, n) in input_vrs.iter_mut().zip(INPUT_NAMES) {
             *slot = inst.value_reference(n, VarType::Real)?;
         }
-        let mut output_vrs = [0; 19];
+        let mut output_vrs = [0; 20];
         for (slot, n) in output_vrs.iter_mut().zip(OUTPUT_NAMES) {
             *slot = inst.value_reference(n, VarType::Real)?;
         }
-        let mut p = Self { inst, input_vrs, output_vrs, buf: [0.0; 19], outputs: PlantOutputs::default(), time: 0.0 };
+        let gear_vr = inst.value_reference("gear", VarType::Integer)?;
+        let mut p = Self {
+            inst,
+            input_vrs,
+            output_vrs,
+            buf: [0.0; 20],
+            gear_vr,
+            outputs: PlantOutputs::default(),
+            time: 0.0,
+        };
         p.read()?;
         Ok(p)
     }
 
     fn read(&mut self) -> Result<()> {
         self.inst.get_real_into(&self.output_vrs, &mut self.buf)?;
+        let mut gear = [0];
+        self.inst.get_integer_into(&[self.gear_vr], &mut gear)?;
         let b = &self.buf;
         self.outputs = PlantOutputs {
             x: b[0],
@@ -169,6 +186,8 @@ impl PlantFmu {
             fz: [b[10], b[11], b[12], b[13]],
             alpha: [b[14], b[15], b[16], b[17]],
             brake_pressure: b[18],
+            engine_speed: b[19],
+            gear: gear[0],
         };
         Ok(())
     }

@@ -115,7 +115,7 @@ pub fn write(res: &RunResult, cfg: &RunConfig, dir: &Path) -> Result<Vec<PathBuf
     let pedal = res.summary.low_level == LowLevel::Pedal;
     let mut s = String::from("t [s],x [m],y [m],X [m],Y [m],psi [rad],U [m/s],V [m/s],yaw_rate [rad/s],a_x [m/s2],a_y [m/s2],steering_angle [rad],drive_torque [N.m],Fz_fl [N],Fz_fr [N],Fz_rl [N],Fz_rr [N],clearance [m],footprint_clearance [m]");
     if pedal {
-        s.push_str(",speed_ref [m/s],throttle [1],brake [1],brake_pressure [Pa]");
+        s.push_str(",speed_ref [m/s],throttle [1],brake [1],brake_pressure [Pa],gear [1],engine_speed [rad/s]");
     }
     s.push('\n');
     for r in &res.samples {
@@ -143,7 +143,10 @@ pub fn write(res: &RunResult, cfg: &RunConfig, dir: &Path) -> Result<Vec<PathBuf
             r.footprint_clearance
         ));
         if pedal {
-            s.push_str(&format!(",{},{},{},{}", r.speed_ref, r.throttle, r.brake, o.brake_pressure));
+            s.push_str(&format!(
+                ",{},{},{},{},{},{}",
+                r.speed_ref, r.throttle, r.brake, o.brake_pressure, o.gear, o.engine_speed
+            ));
         }
         s.push('\n');
     }
