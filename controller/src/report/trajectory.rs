@@ -120,8 +120,9 @@ pub fn run_layout(title: &str, traj: &Panel, series: &[Panel]) -> String {
         ));
         out
     } else {
+        // The time series in one column beside; more than three (pedal mode) lengthen the page.
         let right = figure("", series, 1, FIG_W - layout.w, 300.0);
-        let mut out = open(FIG_W, 930.0);
+        let mut out = open(FIG_W, (300.0 * series.len() as f64 + 30.0).max(930.0));
         out.push_str(&format!(
             "<g>{}</g><g transform=\"translate({:.0},0)\">{}</g></svg>\n",
             body(&top),

@@ -219,6 +219,17 @@ pub struct Summary {
     pub curvature_integral: f64,
     pub average_speed: f64,
     pub min_tire_load: f64,
+    /// Lowest plant rear tire load [N] (the loads (6.27) constrains).
+    pub min_rear_tire_load: f64,
+    /// Lowest predicted rear wheel load over the executed part of every plan [N]
+    /// (controllers that predict it), beside [`Self::min_rear_tire_load`].
+    pub min_predicted_rear_load: Option<f64>,
+    /// Highest and lowest longitudinal speed [m/s].
+    pub max_speed: f64,
+    pub min_speed: f64,
+    /// Shortest and longest prediction horizon T_p of the steps' plans [s].
+    pub min_horizon: Option<f64>,
+    pub max_horizon: Option<f64>,
     /// Minimum clearance of the body [m] (0: the body touched an obstacle).
     pub min_clearance: f64,
     /// Minimum clearance of the front-centre point, the point the MPC plans for [m].
@@ -288,6 +299,23 @@ impl LowLevelLoop {
             }
         }
     }
+}
+
+/// The lowest predicted rear wheel load over the part of each plan that was executed (from
+/// its step to the next, or to the run's end `t_end`), assuming the plans' 0.05 s command
+/// sample; `None` when no plan predicts loads.
+fn executed_prediction_min(plans: &[StepPlan], t_end: f64) -> Option<f64> {
+    const SAMPLE: f64 = 0.05;
+    let mut min: Option<f64> = None;
+    for (k, p) in plans.iter().enumerate() {
+        let until = plans.get(k + 1).map_or(t_end, |q| q.t);
+        let n = (((until - p.t) / SAMPLE).ceil() as usize + 1).min(p.rear_loads.len());
+        for l in &p.rear_loads[..n] {
+            let v = l[0].min(l[1]);
+            min = Some(min.map_or(v, |m: f64| m.min(v)));
+        }
+    }
+    min
 }
 
 /// Run `controller` in closed loop with the plant `fmu`.
@@ -388,6 +416,12 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         curvature_integral: samples.iter().map(|s| (s.out.yaw_rate / s.out.u.max(0.1)).abs() * dt).sum(),
         average_speed: samples.iter().map(|s| s.out.u).sum::<f64>() / samples.len().max(1) as f64,
         min_tire_load: min_load,
+        min_rear_tire_load: samples.iter().flat_map(|s| [s.out.fz[2], s.out.fz[3]]).fold(f64::INFINITY, f64::min),
+        min_predicted_rear_load: executed_prediction_min(&plans, sim_time),
+        max_speed: samples.iter().map(|s| s.out.u).fold(f64::NEG_INFINITY, f64::max),
+        min_speed: samples.iter().map(|s| s.out.u).fold(f64::INFINITY, f64::min),
+        min_horizon: plans.iter().filter(|p| p.failsafe.is_none()).map(|p| p.horizon).reduce(f64::min),
+        max_horizon: plans.iter().filter(|p| p.failsafe.is_none()).map(|p| p.horizon).reduce(f64::max),
         min_clearance: min_clear,
         min_front_clearance: samples.iter().map(|s| s.clearance).fold(f64::INFINITY, f64::min),
         heading_error_deg,

@@ -89,6 +89,10 @@ pub fn run_figure(res: &RunResult, cfg: &RunConfig) -> String {
         series: loads,
         ..Default::default()
     };
+    let mut panels = vec![steer, speed, loads];
+    if res.summary.low_level == LowLevel::Pedal {
+        panels.extend(pedal_panels(res, (t0, t1)));
+    }
     // The view fitted to the driven and planned paths, the target and the obstacles near
     // them; the layout (trajectory beside or above the time series) follows its shape.
     let points: Vec<(f64, f64)> =
@@ -97,8 +101,84 @@ pub fn run_figure(res: &RunResult, cfg: &RunConfig) -> String {
     trajectory::run_layout(
         &format!("Closed loop: {} controller on the 14-DoF plant FMU ({})", res.summary.controller, sc.name),
         &traj,
-        &[steer, speed, loads],
+        &panels,
     )
+}
+
+/// The panels of a pedal-mode run (Ch. 6): reference vs actual speed, throttle, brake and
+/// gear, the plant's rear tire loads beside the predicted ones with F_z,threshold, and T_p
+/// per step.
+fn pedal_panels(res: &RunResult, (t0, t1): (f64, f64)) -> Vec<Panel> {
+    let t: Vec<f64> = res.samples.iter().map(|s| s.t).collect();
+    let col = |f: &dyn Fn(&super::closed_loop::Sample) -> f64| res.samples.iter().map(f).collect::<Vec<f64>>();
+    let speed = Panel {
+        title: "Reference and actual speed".into(),
+        x_label: "time [s]".into(),
+        y_label: "U [m/s]".into(),
+        series: vec![
+            Series::new("reference", t.clone(), col(&|s| s.speed_ref)).dashed(),
+            Series::new("actual", t.clone(), col(&|s| s.out.u)),
+        ],
+        ..Default::default()
+    };
+    let pedals = Panel {
+        title: "Throttle, brake and gear / 4".into(),
+        x_label: "time [s]".into(),
+        y_label: "[1]".into(),
+        series: vec![
+            Series::new("throttle", t.clone(), col(&|s| s.throttle)),
+            Series::new("brake", t.clone(), col(&|s| s.brake)),
+            Series::new("gear / 4", t.clone(), col(&|s| s.out.gear as f64 / 4.0)).dashed(),
+        ],
+        ..Default::default()
+    };
+    // Predicted rear loads over each plan's executed part (0.05 s command sample).
+    let (mut pt, mut prl, mut prr) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, p) in res.plans.iter().enumerate() {
+        let until = res.plans.get(k + 1).map_or(t1, |q| q.t);
+        for (i, l) in p.rear_loads.iter().enumerate() {
+            let ti = p.t + 0.05 * i as f64;
+            if ti > until {
+                break;
+            }
+            (pt.push(ti), prl.push(l[0]), prr.push(l[1]));
+        }
+    }
+    let mut loads = vec![
+        Series::new("Fz_rl plant", t.clone(), col(&|s| s.out.fz[2])),
+        Series::new("Fz_rr plant", t.clone(), col(&|s| s.out.fz[3])),
+    ];
+    if !pt.is_empty() {
+        loads.push(Series::new("Fz_rl predicted", pt.clone(), prl).dashed());
+        loads.push(Series::new("Fz_rr predicted", pt, prr).dashed());
+    }
+    if let Some(th) = res.summary.controller_settings.pointer("/formulation/fz_threshold").and_then(|v| v.as_f64()) {
+        loads.push(Series::new(format!("F_z,threshold {th} N"), vec![t0, t1], vec![th; 2]).dashed());
+    }
+    let loads = Panel {
+        title: "Rear tire loads: plant and predicted".into(),
+        x_label: "time [s]".into(),
+        y_label: "F_z [N]".into(),
+        series: loads,
+        ..Default::default()
+    };
+    let mut panels = vec![speed, pedals, loads];
+    let steps: Vec<&crate::mpc::StepPlan> = res.plans.iter().filter(|p| p.failsafe.is_none()).collect();
+    if !steps.is_empty() {
+        panels.push(Panel {
+            title: "Prediction horizon T_p per step".into(),
+            x_label: "time [s]".into(),
+            y_label: "T_p [s]".into(),
+            series: vec![Series::new(
+                "",
+                steps.iter().map(|p| p.t).collect(),
+                steps.iter().map(|p| p.horizon).collect(),
+            )
+            .markers()],
+            ..Default::default()
+        });
+    }
+    panels
 }
 
 /// Write every file of a run into `dir`.
