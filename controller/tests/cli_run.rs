@@ -282,3 +282,65 @@ fn scan_reports_the_sequences_run_plans_with_in_an_empty_field() {
     assert!(!v["sequences"].as_array().unwrap().is_empty());
     assert_eq!(v["terminal_fell_back"], false);
 }
+
+/// The variable-speed controller (Ch. 6): a start speed outside [U_min, U_max] = [5, 29] m/s
+/// and flags of the other controller are clear errors before the FMU is opened; a start
+/// inside an obstacle's safety margin runs, with its infeasible steps recorded as fail-safe
+/// steps, and so does a solve budget no OCP can meet.
+#[test]
+fn variable_speed_refuses_bad_settings_and_records_fail_safe_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let fast = scenario(dir.path(), "fast", 32.0, 300.0, "controller = \"variable-speed\"\n");
+    let fast = {
+        // `controller` must precede the tables: rewrite with it first.
+        let text = std::fs::read_to_string(&fast).unwrap().replace("controller = \"variable-speed\"\n", "");
+        std::fs::write(&fast, format!("controller = \"variable-speed\"\n{text}")).unwrap();
+        fast
+    };
+    for (args, want) in [
+        (vec!["--scenario", fast.as_str()], "start speed 32: must be in [5, 29] m/s"),
+        (vec!["--scenario", "ch6-tc1", "--speed", "30"], "start speed 30: must be in [5, 29] m/s"),
+        (vec!["--scenario", "ch6-tc1", "--u-threshold", "40"], "--u-threshold 40: must be in [5, 29] m/s"),
+        (vec!["--scenario", "ch6-tc1", "--weights", "1,1,1,1"], "--weights is a setting of the constant-speed"),
+        (vec!["--scenario", "ch5-tc1", "--u-threshold", "20"], "--u-threshold is a setting of the variable-speed"),
+    ] {
+        let mut a = vec!["run", "--fmu", "/nonexistent.fmu"];
+        a.extend(args.iter());
+        let o = agv(&a);
+        assert_eq!(o.status.code(), Some(1), "{a:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{a:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{a:?}: {}", stderr(&o));
+    }
+    // A block 2 m ahead of the front, inside l_SM = 3 m: the start region is empty or the
+    // OCPs infeasible at first; the steps fall back and say so, and the run ends normally.
+    let tight = {
+        let p = dir.path().join("tight.toml");
+        std::fs::write(
+            &p,
+            "name = \"tight\"\ncontroller = \"variable-speed\"\nlow_level = \"pedal\"\n[start]\nx = 0.0\ny = 0.0\npsi_deg = 90.0\nspeed = 10.0\n\
+             [target]\nx = 0.0\ny = 200.0\n[[obstacles]]\nrect = [-1.0, 2.0, 6.0, 6.0]\n",
+        )
+        .unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    let fmu = plant_fmu();
+    for (name, args) in [
+        ("tight", vec!["--scenario", tight.as_str(), "--time-limit", "3"]),
+        ("budget", vec!["--scenario", "ch6-tc1", "--time-limit", "2", "--solve-budget", "1e-6"]),
+    ] {
+        let out = dir.path().join(name);
+        let mut a = vec!["run", "--fmu", fmu.as_str(), "--out", out.to_str().unwrap()];
+        a.extend(args.iter());
+        let o = agv(&a);
+        assert!(!stderr(&o).contains("panicked"), "{name}: {}", stderr(&o));
+        assert!(matches!(o.status.code(), Some(0 | 3..=8)), "{name}: exit {:?}: {}", o.status.code(), stderr(&o));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert!(s["failsafe_count"].as_u64().unwrap() >= 1, "{name}: {s}");
+        let plans = std::fs::read_to_string(out.join("plans.json")).unwrap();
+        assert!(
+            plans.contains("rest of the previous plan") || plans.contains("steering held") || plans.contains("l_SM"),
+            "{name}"
+        );
+    }
+}

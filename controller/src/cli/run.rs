@@ -2,9 +2,9 @@
 //! of Ch. 5 by default).
 
 use crate::characterize::Limits;
+use crate::control::Controller;
 use crate::control::ControllerKind;
 use crate::fmu::Fmu;
-use crate::control::Controller;
 use crate::mpc::{constant_speed, variable_speed};
 use crate::scenario::checks;
 use crate::scenario::Scenario;

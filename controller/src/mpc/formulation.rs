@@ -94,7 +94,11 @@ pub fn target_region(target: (f64, f64), r_lidar: f64, st: &VehicleState, sr: &S
 
 /// The graph's region sequences, with the one to the target's region added when the target
 /// region is not already a terminal region (the box is reachable only through it).
-pub fn sequences_with_target(sr: &SafeRegion, graph: &RegionGraph, target_region: Option<usize>) -> Vec<RegionSequence> {
+pub fn sequences_with_target(
+    sr: &SafeRegion,
+    graph: &RegionGraph,
+    target_region: Option<usize>,
+) -> Vec<RegionSequence> {
     let mut sequences = graph.sequences.clone();
     if let (Some(tr), Some(start)) = (target_region, graph.start_region) {
         if !sequences.iter().any(|q| q.terminal == tr) {

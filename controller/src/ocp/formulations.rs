@@ -345,9 +345,8 @@ impl VariableSpeedOcp {
         // per rear tire, not the printed tanh alone: that one is -1 at healthy loads, so
         // -2 w_fz per second of horizon outweighs w_t and rewards the slowest plan; shifted,
         // it is 0 at healthy loads, 1 at F_z,a and about 2 at F_z,threshold (Fig. 6.7).
-        let soft = ((loads.rl - self.fz_a) / (-self.fz_b)).tanh()
-            + ((loads.rr - self.fz_a) / (-self.fz_b)).tanh()
-            + 2.0;
+        let soft =
+            ((loads.rl - self.fz_a) / (-self.fz_b)).tanh() + ((loads.rr - self.fz_a) / (-self.fz_b)).tanh() + 2.0;
         let cf = x[6] * x[6] * self.w_delta + u[0] * u[0] * self.w_gamma + u[1] * u[1] * self.w_j;
         line_term(&self.target, x[0], x[1]) * self.w_dt + soft * self.w_fz + cf * self.w_cf
     }

@@ -154,15 +154,8 @@ impl PlantFmu {
             *slot = inst.value_reference(n, VarType::Real)?;
         }
         let gear_vr = inst.value_reference("gear", VarType::Integer)?;
-        let mut p = Self {
-            inst,
-            input_vrs,
-            output_vrs,
-            buf: [0.0; 20],
-            gear_vr,
-            outputs: PlantOutputs::default(),
-            time: 0.0,
-        };
+        let mut p =
+            Self { inst, input_vrs, output_vrs, buf: [0.0; 20], gear_vr, outputs: PlantOutputs::default(), time: 0.0 };
         p.read()?;
         Ok(p)
     }
