@@ -141,7 +141,9 @@ fn pedal_panels(res: &RunResult, (t0, t1): (f64, f64)) -> Vec<Panel> {
             if ti > until {
                 break;
             }
-            (pt.push(ti), prl.push(l[0]), prr.push(l[1]));
+            pt.push(ti);
+            prl.push(l[0]);
+            prr.push(l[1]);
         }
     }
     let mut loads = vec![
