@@ -11,7 +11,7 @@
 use agv::fmu::input::InputTable;
 use agv::fmu::me::simulate_me;
 use agv::fmu::simulate::{simulate, SimulateOptions};
-use agv::fmu::Fmu;
+use agv::fmu::{Fmu, Interface};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -40,6 +40,7 @@ fn best(n: usize, mut f: impl FnMut()) -> f64 {
 fn main() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/agv_plant.fmu");
     let fmu = Fmu::open(&path).expect("run scripts/build-fmu.sh first");
+    let me_fmu = Fmu::open_for(&path, Interface::ModelExchange).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut table31 = String::from("time,steering_angle,drive_torque\n");
     for k in 0..500 {
@@ -69,7 +70,7 @@ fn main() {
         });
         let mut stats = None;
         let me = best(5, || {
-            stats = Some(simulate_me(&fmu, o, 1e-6).unwrap().1);
+            stats = Some(simulate_me(&me_fmu, o, 1e-6).unwrap().1);
         });
         println!(
             "{name}: CS {:.1} ms, ME (DOPRI5, rtol 1e-6) {:.1} ms ({:.1}x), {:?}",

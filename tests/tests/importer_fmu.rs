@@ -40,8 +40,10 @@ fn info_lists_the_interface_and_every_function_resolves() {
     let fmu = open();
     let md = fmu.description();
     assert_eq!(md.fmi_version, "2.0");
-    assert_eq!(md.co_simulation.model_identifier, "agv_plant");
-    assert!(md.co_simulation.can_get_and_set_fmu_state && md.co_simulation.can_serialize_fmu_state);
+    let cs = md.co_simulation.as_ref().expect("the plant FMU has <CoSimulation>");
+    assert_eq!(cs.model_identifier, "agv_plant");
+    assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state);
+    assert_eq!(md.model_identifier(agv::fmu::Interface::ModelExchange), Some("agv_plant"));
     for name in ["steering_angle", "throttle", "brake", "drive_torque"] {
         let v = md.variable(name).unwrap_or_else(|| panic!("input {name} missing"));
         assert_eq!((v.causality, v.var_type), (Causality::Input, VarType::Real), "{name}");

@@ -10,7 +10,7 @@
 use agv::fmu::input::InputTable;
 use agv::fmu::me::{simulate_me, MeStructure};
 use agv::fmu::simulate::{simulate, SimulateOptions, SimulationResult};
-use agv::fmu::Fmu;
+use agv::fmu::{Fmu, Interface};
 use std::path::PathBuf;
 
 fn fmu_path() -> PathBuf {
@@ -50,6 +50,7 @@ fn info_structure_lists_the_states_and_indicators() {
 #[test]
 fn dormand_prince_with_events_agrees_with_the_cs_step() {
     let fmu = Fmu::open(&fmu_path()).unwrap();
+    let me_fmu = Fmu::open_for(&fmu_path(), Interface::ModelExchange).unwrap();
     let rtol = 1e-6;
 
     // Table 3.1 in torque mode, the steering held over 0.1 s (input events at every change).
@@ -61,7 +62,7 @@ fn dormand_prince_with_events_agrees_with_the_cs_step() {
     }
     let o = options(&fmu, &csv, 50.0, &[("use_powertrain", "false"), ("initial_speed", "20")]);
     let cs = simulate(&fmu, &o).unwrap();
-    let (me, stats) = simulate_me(&fmu, &o, rtol).unwrap();
+    let (me, stats) = simulate_me(&me_fmu, &o, rtol).unwrap();
     assert_eq!(me.rows.len(), cs.rows.len(), "the same output points");
     let dist = (last(&cs, "x") - cs.rows[0][cs.column("x").unwrap()]).hypot(last(&cs, "y"));
     let dp = (last(&me, "x") - last(&cs, "x")).hypot(last(&me, "y") - last(&cs, "y"));
@@ -75,7 +76,7 @@ fn dormand_prince_with_events_agrees_with_the_cs_step() {
     let csv = "time,throttle,brake\n0,1,0\n30,1,0\n30,0,1\n40,0,1\n";
     let o = options(&fmu, csv, 40.0, &[("use_powertrain", "true")]);
     let cs = simulate(&fmu, &o).unwrap();
-    let (me, stats) = simulate_me(&fmu, &o, rtol).unwrap();
+    let (me, stats) = simulate_me(&me_fmu, &o, rtol).unwrap();
     let dp = (last(&me, "x") - last(&cs, "x")).hypot(last(&me, "y") - last(&cs, "y"));
     let (sm, sc) = (shifts(&me), shifts(&cs));
     println!("powertrain: ME - CS {dp:.3e} m; shifts ME {sm:?}, CS {sc:?}; {stats:?}");
@@ -93,10 +94,16 @@ fn dormand_prince_with_events_agrees_with_the_cs_step() {
 
 #[test]
 fn bad_tolerances_are_refused_with_a_message() {
-    let fmu = Fmu::open(&fmu_path()).unwrap();
+    let fmu = Fmu::open_for(&fmu_path(), Interface::ModelExchange).unwrap();
     let o = options(&fmu, "time,throttle\n0,0\n", 1.0, &[]);
     for rtol in [0.0, -1.0, f64::NAN, 2.0] {
         let e = simulate_me(&fmu, &o, rtol).unwrap_err().to_string();
         assert!(e.contains("relative tolerance"), "{e}");
     }
+    // The Model Exchange integrator needs the FMU loaded for Model Exchange.
+    let cs = Fmu::open(&fmu_path()).unwrap();
+    let e = simulate_me(&cs, &o, 1e-6).unwrap_err();
+    assert!(format!("{e:#}").contains("opened for Co-Simulation"), "{e:#}");
+    let e = simulate(&fmu, &o).unwrap_err().to_string();
+    assert!(e.contains("opened for Model Exchange"), "{e}");
 }

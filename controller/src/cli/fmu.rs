@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 
-use crate::fmu::description::{Causality, ModelDescription};
+use crate::fmu::description::{Causality, Interface as FmiInterface, ModelDescription};
 use crate::fmu::input::InputTable;
 use crate::fmu::me::{simulate_me, MeStructure};
 use crate::fmu::simulate::{parse_param, simulate, SimulateOptions};
@@ -93,9 +93,10 @@ pub struct SimulateArgs {
     pub output: PathBuf,
     /// The FMI interface: `cs` steps the FMU's own integrator; `me` integrates its
     /// derivatives here (adaptive Dormand-Prince 5(4), state events located by bisection,
-    /// time and input events; see `agv::fmu::me`), with outputs every `--step`.
-    #[arg(long, value_enum, default_value_t = Interface::Cs)]
-    pub interface: Interface,
+    /// time and input events; see `agv::fmu::me`), with outputs every `--step`. Default:
+    /// `cs`, or `me` for an FMU that offers Model Exchange only.
+    #[arg(long, value_enum)]
+    pub interface: Option<Interface>,
     /// Relative tolerance of the Model Exchange integrator (absolute: rtol times each
     /// state's nominal value).
     #[arg(long, value_name = "RTOL", default_value_t = 1e-6)]
@@ -164,7 +165,6 @@ fn yes(b: bool) -> &'static str {
 pub fn render_info(md: &ModelDescription) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
-    let cs = &md.co_simulation;
     let opt = |o: &Option<String>| o.clone().unwrap_or_else(|| "-".into());
     let _ = writeln!(s, "Model name        {}", md.model_name);
     let _ = writeln!(s, "Description       {}", opt(&md.description));
@@ -172,25 +172,47 @@ pub fn render_info(md: &ModelDescription) -> String {
     let _ = writeln!(s, "GUID              {}", md.guid);
     let _ = writeln!(s, "Version           {}", opt(&md.version));
     let _ = writeln!(s, "Generation tool   {}", opt(&md.generation_tool));
-    let _ = writeln!(s, "Co-Simulation     modelIdentifier {}", cs.model_identifier);
-    if let Some(me) = &md.model_exchange_identifier {
-        let _ = writeln!(s, "Model Exchange    modelIdentifier {me}");
+    let interfaces: Vec<String> = md.interfaces().iter().map(ToString::to_string).collect();
+    let _ = writeln!(s, "Interfaces        {}", interfaces.join(", "));
+    match &md.co_simulation {
+        Some(cs) => {
+            let _ = writeln!(s, "Co-Simulation     modelIdentifier {}", cs.model_identifier);
+        }
+        None => {
+            let _ = writeln!(s, "Co-Simulation     - (agv fmu simulate uses Model Exchange)");
+        }
+    }
+    if let Some(me) = &md.model_exchange {
+        let _ = writeln!(s, "Model Exchange    modelIdentifier {}", me.model_identifier);
     }
     let _ = writeln!(s, "Capabilities");
-    for (name, v) in [
-        ("canHandleVariableCommunicationStepSize", yes(cs.can_handle_variable_communication_step_size)),
-        ("canGetAndSetFMUstate", yes(cs.can_get_and_set_fmu_state)),
-        ("canSerializeFMUstate", yes(cs.can_serialize_fmu_state)),
-        ("providesDirectionalDerivative", yes(cs.provides_directional_derivative)),
-        ("canInterpolateInputs", yes(cs.can_interpolate_inputs)),
-        ("canRunAsynchronuously", yes(cs.can_run_asynchronuously)),
-        ("canBeInstantiatedOnlyOncePerProcess", yes(cs.can_be_instantiated_only_once_per_process)),
-        ("canNotUseMemoryManagementFunctions", yes(cs.can_not_use_memory_management_functions)),
-        ("needsExecutionTool", yes(cs.needs_execution_tool)),
-    ] {
-        let _ = writeln!(s, "  {name:<40} {v}");
+    if let Some(cs) = &md.co_simulation {
+        for (name, v) in [
+            ("canHandleVariableCommunicationStepSize", yes(cs.can_handle_variable_communication_step_size)),
+            ("canGetAndSetFMUstate", yes(cs.can_get_and_set_fmu_state)),
+            ("canSerializeFMUstate", yes(cs.can_serialize_fmu_state)),
+            ("providesDirectionalDerivative", yes(cs.provides_directional_derivative)),
+            ("canInterpolateInputs", yes(cs.can_interpolate_inputs)),
+            ("canRunAsynchronuously", yes(cs.can_run_asynchronuously)),
+            ("canBeInstantiatedOnlyOncePerProcess", yes(cs.can_be_instantiated_only_once_per_process)),
+            ("canNotUseMemoryManagementFunctions", yes(cs.can_not_use_memory_management_functions)),
+            ("needsExecutionTool", yes(cs.needs_execution_tool)),
+        ] {
+            let _ = writeln!(s, "  {name:<40} {v}");
+        }
+        let _ = writeln!(s, "  {:<40} {}", "maxOutputDerivativeOrder", cs.max_output_derivative_order);
+    } else if let Some(me) = &md.model_exchange {
+        for (name, v) in [
+            ("canGetAndSetFMUstate", yes(me.can_get_and_set_fmu_state)),
+            ("canSerializeFMUstate", yes(me.can_serialize_fmu_state)),
+            ("providesDirectionalDerivative", yes(me.provides_directional_derivative)),
+            ("canBeInstantiatedOnlyOncePerProcess", yes(me.can_be_instantiated_only_once_per_process)),
+            ("canNotUseMemoryManagementFunctions", yes(me.can_not_use_memory_management_functions)),
+            ("needsExecutionTool", yes(me.needs_execution_tool)),
+        ] {
+            let _ = writeln!(s, "  {name:<40} {v}");
+        }
     }
-    let _ = writeln!(s, "  {:<40} {}", "maxOutputDerivativeOrder", cs.max_output_derivative_order);
     if let Some(de) = &md.default_experiment {
         let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_else(|| "-".into());
         let _ = writeln!(
@@ -258,7 +280,26 @@ pub fn render_info(md: &ModelDescription) -> String {
 }
 
 fn simulate_cmd(a: SimulateArgs) -> Result<()> {
-    let fmu = Fmu::open(&a.fmu).with_context(|| format!("cannot open {}", a.fmu.display()))?;
+    let interface = match a.interface {
+        Some(Interface::Cs) => FmiInterface::CoSimulation,
+        Some(Interface::Me) => FmiInterface::ModelExchange,
+        None => {
+            let md = Fmu::read_model_description(&a.fmu).with_context(|| format!("cannot read {}", a.fmu.display()))?;
+            if md.co_simulation.is_none() {
+                eprintln!("{} offers Model Exchange only: integrating it through Model Exchange", a.fmu.display());
+                FmiInterface::ModelExchange
+            } else {
+                FmiInterface::CoSimulation
+            }
+        }
+    };
+    let fmu = Fmu::open_for(&a.fmu, interface).with_context(|| {
+        let hint = match interface {
+            FmiInterface::CoSimulation => " (use --interface me for a Model Exchange FMU)",
+            FmiInterface::ModelExchange => "",
+        };
+        format!("cannot open {}{hint}", a.fmu.display())
+    })?;
     let md = fmu.description().clone();
     let de = md.default_experiment.clone().unwrap_or_default();
     let start_time = a.start_time.or(de.start_time).unwrap_or(0.0);
@@ -271,9 +312,9 @@ fn simulate_cmd(a: SimulateArgs) -> Result<()> {
     let params = a.params.iter().map(|p| parse_param(&md, p)).collect::<Result<Vec<_>>>()?;
     let input = a.input.as_deref().map(|p| InputTable::from_path(p, &md)).transpose()?;
     let opts = SimulateOptions { start_time, stop_time, step, params, input };
-    let result = match a.interface {
-        Interface::Cs => simulate(&fmu, &opts),
-        Interface::Me => simulate_me(&fmu, &opts, a.rtol).map(|(r, stats)| {
+    let result = match interface {
+        FmiInterface::CoSimulation => simulate(&fmu, &opts),
+        FmiInterface::ModelExchange => simulate_me(&fmu, &opts, a.rtol).map(|(r, stats)| {
             eprintln!(
                 "Model Exchange: {} steps ({} rejected), {} derivative evaluations, {} state events, {} time/input events",
                 stats.steps, stats.rejected, stats.evaluations, stats.state_events, stats.time_events

@@ -1,10 +1,10 @@
-//! The typed model description of an FMI 2.0 Co-Simulation FMU, parsed with quick-xml
-//! from `modelDescription.xml`.
+//! The typed model description of an FMI 2.0 FMU (Co-Simulation, Model Exchange or both),
+//! parsed with quick-xml from `modelDescription.xml`.
 //!
 //! Structure errors (malformed XML, a missing required attribute, an unparsable value,
 //! duplicate variable names, a dangling `declaredType` or ModelStructure index) are
 //! reported with the line and column of the offending element. Semantics that a host
-//! does not need (vendor annotations, Model Exchange details) are skipped.
+//! does not need (vendor annotations, the ModelStructure of derivatives) are skipped.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -95,12 +95,9 @@ pub enum DescriptionError {
         /// The declared version.
         found: String,
     },
-    /// There is no `<CoSimulation>` element.
-    #[error("the FMU does not support Co-Simulation (no <CoSimulation> element{})", if *.model_exchange { "; it is a Model Exchange FMU" } else { "" })]
-    NotCoSimulation {
-        /// Whether a `<ModelExchange>` element was present.
-        model_exchange: bool,
-    },
+    /// There is neither a `<CoSimulation>` nor a `<ModelExchange>` element.
+    #[error("the FMU declares no interface: it has neither a <CoSimulation> nor a <ModelExchange> element")]
+    NoInterface,
     /// Two variables share a name.
     #[error("duplicate variable name {name:?} at {pos} (first defined at {first})")]
     DuplicateName {
@@ -338,6 +335,56 @@ pub struct CoSimulation {
     pub provides_directional_derivative: bool,
 }
 
+/// The `<ModelExchange>` element: identifier and capability flags (FMI 2.0 section 3.3).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelExchange {
+    /// Name of the shared library (without extension) and symbol prefix.
+    pub model_identifier: String,
+    /// The FMU needs an external tool.
+    pub needs_execution_tool: bool,
+    /// `fmi2CompletedIntegratorStep` need not be called.
+    pub completed_integrator_step_not_needed: bool,
+    /// Only one instance per process.
+    pub can_be_instantiated_only_once_per_process: bool,
+    /// The FMU ignores the host's memory callbacks.
+    pub can_not_use_memory_management_functions: bool,
+    /// `fmi2Get/Set/FreeFMUstate` are supported.
+    pub can_get_and_set_fmu_state: bool,
+    /// FMU states can be (de)serialised.
+    pub can_serialize_fmu_state: bool,
+    /// `fmi2GetDirectionalDerivative` is supported.
+    pub provides_directional_derivative: bool,
+}
+
+/// One of the two FMI 2.0 interfaces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub enum Interface {
+    /// Co-Simulation: the FMU integrates itself (`fmi2DoStep`).
+    CoSimulation,
+    /// Model Exchange: the host integrates the FMU's derivatives.
+    ModelExchange,
+}
+
+impl fmt::Display for Interface {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::CoSimulation => "Co-Simulation",
+            Self::ModelExchange => "Model Exchange",
+        })
+    }
+}
+
+/// The capabilities shared by both interfaces, as declared for one of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Capabilities {
+    /// `canGetAndSetFMUstate`.
+    pub can_get_and_set_fmu_state: bool,
+    /// `canSerializeFMUstate`.
+    pub can_serialize_fmu_state: bool,
+    /// `providesDirectionalDerivative`.
+    pub provides_directional_derivative: bool,
+}
+
 /// Exponents of the SI base units plus factor and offset (`<BaseUnit>`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct BaseUnit {
@@ -516,10 +563,11 @@ pub struct ModelDescription {
     pub variable_naming_convention: Option<String>,
     /// Number of event indicators.
     pub number_of_event_indicators: Option<u32>,
-    /// The Co-Simulation element.
-    pub co_simulation: CoSimulation,
-    /// Model Exchange identifier, if the FMU also supports ME.
-    pub model_exchange_identifier: Option<String>,
+    /// The Co-Simulation element, if the FMU supports Co-Simulation.
+    pub co_simulation: Option<CoSimulation>,
+    /// The Model Exchange element, if the FMU supports Model Exchange (at least one of the
+    /// two is present).
+    pub model_exchange: Option<ModelExchange>,
     /// UnitDefinitions.
     pub units: Vec<Unit>,
     /// TypeDefinitions.
@@ -547,6 +595,46 @@ impl ModelDescription {
     /// Parse the text of a `modelDescription.xml`.
     pub fn parse(xml: &str) -> Result<Self, DescriptionError> {
         Parser::new(xml).run()
+    }
+
+    /// The interfaces the FMU declares, Co-Simulation first.
+    pub fn interfaces(&self) -> Vec<Interface> {
+        let mut v = Vec::with_capacity(2);
+        if self.co_simulation.is_some() {
+            v.push(Interface::CoSimulation);
+        }
+        if self.model_exchange.is_some() {
+            v.push(Interface::ModelExchange);
+        }
+        v
+    }
+
+    /// The `modelIdentifier` of an interface, `None` if the FMU does not declare it.
+    pub fn model_identifier(&self, interface: Interface) -> Option<&str> {
+        match interface {
+            Interface::CoSimulation => self.co_simulation.as_ref().map(|c| c.model_identifier.as_str()),
+            Interface::ModelExchange => self.model_exchange.as_ref().map(|m| m.model_identifier.as_str()),
+        }
+    }
+
+    /// The capabilities declared for an interface (all false if it is absent).
+    pub fn capabilities(&self, interface: Interface) -> Capabilities {
+        match interface {
+            Interface::CoSimulation => {
+                self.co_simulation.as_ref().map_or_else(Capabilities::default, |c| Capabilities {
+                    can_get_and_set_fmu_state: c.can_get_and_set_fmu_state,
+                    can_serialize_fmu_state: c.can_serialize_fmu_state,
+                    provides_directional_derivative: c.provides_directional_derivative,
+                })
+            }
+            Interface::ModelExchange => {
+                self.model_exchange.as_ref().map_or_else(Capabilities::default, |m| Capabilities {
+                    can_get_and_set_fmu_state: m.can_get_and_set_fmu_state,
+                    can_serialize_fmu_state: m.can_serialize_fmu_state,
+                    provides_directional_derivative: m.provides_directional_derivative,
+                })
+            }
+        }
     }
 
     /// The variable with this name.
@@ -714,7 +802,7 @@ struct Parser<'a> {
     stack: Vec<String>,
     root: Option<Attrs>,
     co_simulation: Option<CoSimulation>,
-    model_exchange: Option<String>,
+    model_exchange: Option<ModelExchange>,
     units: Vec<Unit>,
     types: Vec<SimpleType>,
     log_categories: Vec<LogCategory>,
@@ -829,7 +917,7 @@ impl<'a> Parser<'a> {
             match (grand.as_str(), parent.as_str(), name.as_str()) {
                 (_, "fmiModelDescription", "CoSimulation") => self.co_simulation = Some(parse_cs(&attrs)?),
                 (_, "fmiModelDescription", "ModelExchange") => {
-                    self.model_exchange = Some(model_identifier(&attrs)?);
+                    self.model_exchange = Some(parse_me(&attrs)?);
                 }
                 (_, "fmiModelDescription", "DefaultExperiment") => {
                     self.default_experiment = Some(DefaultExperiment {
@@ -994,9 +1082,9 @@ impl<'a> Parser<'a> {
         }
         let model_name = root.req("modelName")?.to_owned();
         let guid = root.req("guid")?.to_owned();
-        let co_simulation = self
-            .co_simulation
-            .ok_or(DescriptionError::NotCoSimulation { model_exchange: self.model_exchange.is_some() })?;
+        if self.co_simulation.is_none() && self.model_exchange.is_none() {
+            return Err(DescriptionError::NoInterface);
+        }
 
         let mut by_name: HashMap<String, usize> = HashMap::with_capacity(self.variables.len());
         let mut variables = self.variables;
@@ -1065,8 +1153,8 @@ impl<'a> Parser<'a> {
             generation_date_and_time: root.opt_string("generationDateAndTime"),
             variable_naming_convention: root.opt_string("variableNamingConvention"),
             number_of_event_indicators: root.opt_u32("numberOfEventIndicators")?,
-            co_simulation,
-            model_exchange_identifier: self.model_exchange,
+            co_simulation: self.co_simulation,
+            model_exchange: self.model_exchange,
             units: self.units,
             type_definitions: self.types,
             log_categories: self.log_categories,
@@ -1086,6 +1174,19 @@ fn parse_cs(a: &Attrs) -> Result<CoSimulation, DescriptionError> {
         can_interpolate_inputs: a.bool_or("canInterpolateInputs", false)?,
         max_output_derivative_order: a.opt_u32("maxOutputDerivativeOrder")?.unwrap_or(0),
         can_run_asynchronuously: a.bool_or("canRunAsynchronuously", false)?,
+        can_be_instantiated_only_once_per_process: a.bool_or("canBeInstantiatedOnlyOncePerProcess", false)?,
+        can_not_use_memory_management_functions: a.bool_or("canNotUseMemoryManagementFunctions", false)?,
+        can_get_and_set_fmu_state: a.bool_or("canGetAndSetFMUstate", false)?,
+        can_serialize_fmu_state: a.bool_or("canSerializeFMUstate", false)?,
+        provides_directional_derivative: a.bool_or("providesDirectionalDerivative", false)?,
+    })
+}
+
+fn parse_me(a: &Attrs) -> Result<ModelExchange, DescriptionError> {
+    Ok(ModelExchange {
+        model_identifier: model_identifier(a)?,
+        needs_execution_tool: a.bool_or("needsExecutionTool", false)?,
+        completed_integrator_step_not_needed: a.bool_or("completedIntegratorStepNotNeeded", false)?,
         can_be_instantiated_only_once_per_process: a.bool_or("canBeInstantiatedOnlyOncePerProcess", false)?,
         can_not_use_memory_management_functions: a.bool_or("canNotUseMemoryManagementFunctions", false)?,
         can_get_and_set_fmu_state: a.bool_or("canGetAndSetFMUstate", false)?,
@@ -1243,8 +1344,10 @@ pub(crate) mod tests {
         assert_eq!(md.guid, "{0000-1111}");
         assert_eq!(md.description.as_deref(), Some("A truck & its tires"));
         assert_eq!(md.variable_naming_convention.as_deref(), Some("flat"));
-        let cs = &md.co_simulation;
+        let cs = md.co_simulation.as_ref().unwrap();
         assert_eq!(cs.model_identifier, "truck_cs");
+        assert_eq!(md.model_exchange, None);
+        assert_eq!(md.interfaces(), [Interface::CoSimulation]);
         assert!(
             cs.can_handle_variable_communication_step_size
                 && cs.can_get_and_set_fmu_state
@@ -1344,7 +1447,7 @@ pub(crate) mod tests {
         }
         for good in ["_x", "Truck_CS_2", "a"] {
             let md = ModelDescription::parse(&FIXTURE.replace("truck_cs", good)).unwrap();
-            assert_eq!(md.co_simulation.model_identifier, good);
+            assert_eq!(md.model_identifier(Interface::CoSimulation), Some(good));
         }
     }
 
@@ -1380,13 +1483,40 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn wrong_version_model_exchange_and_duplicates_are_refused() {
+    fn model_exchange_only_and_both_interfaces_parse() {
+        let me_only = FIXTURE.replace(
+            "<CoSimulation modelIdentifier=\"truck_cs\"",
+            "<ModelExchange modelIdentifier=\"truck_me\" completedIntegratorStepNotNeeded=\"true\"",
+        );
+        let md = ModelDescription::parse(&me_only).unwrap();
+        assert_eq!(md.co_simulation, None);
+        assert_eq!(md.interfaces(), [Interface::ModelExchange]);
+        let me = md.model_exchange.as_ref().unwrap();
+        assert_eq!(me.model_identifier, "truck_me");
+        assert!(me.completed_integrator_step_not_needed && me.can_get_and_set_fmu_state && me.can_serialize_fmu_state);
+        assert_eq!(md.model_identifier(Interface::CoSimulation), None);
+        let caps = md.capabilities(Interface::ModelExchange);
+        assert!(caps.can_get_and_set_fmu_state && !caps.provides_directional_derivative);
+        assert_eq!(md.capabilities(Interface::CoSimulation), Capabilities::default());
+
+        let both =
+            FIXTURE.replace("<UnitDefinitions>", "<ModelExchange modelIdentifier=\"truck_me\"/>\n  <UnitDefinitions>");
+        let md = ModelDescription::parse(&both).unwrap();
+        assert_eq!(md.interfaces(), [Interface::CoSimulation, Interface::ModelExchange]);
+        assert_eq!(md.model_identifier(Interface::ModelExchange), Some("truck_me"));
+        assert!(!md.capabilities(Interface::ModelExchange).can_get_and_set_fmu_state);
+        let e = err(&FIXTURE.replace("<UnitDefinitions>", "<ModelExchange/>\n  <UnitDefinitions>"));
+        assert!(e.contains("<ModelExchange>") && e.contains("modelIdentifier"), "{e}");
+    }
+
+    #[test]
+    fn wrong_version_no_interface_and_duplicates_are_refused() {
         let e = err(&FIXTURE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""));
         assert!(e.contains("unsupported fmiVersion \"3.0\""), "{e}");
-        let me = FIXTURE
-            .replace("<CoSimulation modelIdentifier=\"truck_cs\"", "<ModelExchange modelIdentifier=\"truck_me\"");
-        let e = err(&me);
-        assert!(e.contains("does not support Co-Simulation") && e.contains("Model Exchange"), "{e}");
+        let none =
+            FIXTURE.replace("<CoSimulation modelIdentifier=\"truck_cs\"", "<Vendor modelIdentifier=\"truck_cs\"");
+        let e = err(&none);
+        assert!(e.contains("neither a <CoSimulation> nor a <ModelExchange>"), "{e}");
         let dup = FIXTURE.replace("name=\"throttle\"", "name=\"steering_angle\"");
         let e = err(&dup);
         assert!(

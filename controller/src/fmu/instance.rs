@@ -1,6 +1,6 @@
-//! A safe wrapper around one FMI 2.0 Co-Simulation instance: instantiate, set up,
-//! initialise, get/set by value reference or by name, step, save/restore/serialise the
-//! FMU state, terminate, reset, and free on drop.
+//! A safe wrapper around one FMI 2.0 instance (Co-Simulation, or the common functions of a
+//! Model Exchange one): instantiate, set up, initialise, get/set by value reference or by
+//! name, step, save/restore/serialise the FMU state, terminate, reset, and free on drop.
 //!
 //! Every `fmi2Status` is checked: `fmi2Warning` is logged and the call succeeds;
 //! `fmi2Discard`, `fmi2Error`, `fmi2Fatal` and `fmi2Pending` become an [`FmuError`] that
@@ -27,7 +27,7 @@ use fmi_sys::*;
 use thiserror::Error;
 
 use super::archive::ExtractedFmu;
-use super::description::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
+use super::description::{Causality, Interface, ModelDescription, ScalarVariable, VarType, Variability};
 use super::library::{Fmi2Functions, Library};
 
 /// The `log` target FMU messages are sent to.
@@ -395,10 +395,11 @@ pub struct InstantiateOptions {
     pub logging_on: Option<bool>,
 }
 
-/// One FMI 2.0 Co-Simulation instance.
+/// One FMI 2.0 instance (Co-Simulation, or the common part of a Model Exchange one).
 pub struct FmuInstance {
     core: Arc<Core>,
     description: Arc<ModelDescription>,
+    interface: Interface,
     name: String,
     phase: Phase,
     time: f64,
@@ -463,7 +464,9 @@ pub fn file_uri(path: &Path) -> String {
 }
 
 impl FmuInstance {
-    /// Instantiate a Co-Simulation instance of a loaded library.
+    /// Instantiate a loaded library for the interface it was loaded for
+    /// ([`Library::interface`]: `fmi2CoSimulation` or `fmi2ModelExchange`; the common
+    /// functions of the wrapper serve both, `fmu::me` adds the Model Exchange ones).
     ///
     /// `archive` (the extracted FMU, whose `resources/` is passed as resource location)
     /// is kept alive as long as the instance and its states.
@@ -474,19 +477,11 @@ impl FmuInstance {
         name: &str,
         options: InstantiateOptions,
     ) -> Result<Self, FmuError> {
-        Self::instantiate_typed(library, description, archive, name, options, fmi2Type::fmi2CoSimulation)
-    }
-
-    /// As [`instantiate`](Self::instantiate), for either interface (`fmu::me` uses
-    /// `fmi2ModelExchange`; the common functions of the wrapper serve both).
-    pub(crate) fn instantiate_typed(
-        library: Arc<Library>,
-        description: Arc<ModelDescription>,
-        archive: Option<Arc<ExtractedFmu>>,
-        name: &str,
-        options: InstantiateOptions,
-        fmu_type: fmi2Type,
-    ) -> Result<Self, FmuError> {
+        let interface = library.interface();
+        let fmu_type = match interface {
+            Interface::CoSimulation => fmi2Type::fmi2CoSimulation,
+            Interface::ModelExchange => fmi2Type::fmi2ModelExchange,
+        };
         let functions = *library.functions();
         let log_env = Box::new(LogEnv {
             sink: log_sink,
@@ -532,7 +527,7 @@ impl FmuInstance {
             _archive: archive,
         });
         let start = description.default_experiment.as_ref().and_then(|d| d.start_time).unwrap_or(0.0);
-        Ok(Self { core, description, name: name.to_owned(), phase: Phase::Instantiated, time: start })
+        Ok(Self { core, description, interface, name: name.to_owned(), phase: Phase::Instantiated, time: start })
     }
 
     /// One call of a function outside the common/CS table (the Model Exchange functions of
@@ -553,6 +548,19 @@ impl FmuInstance {
     /// The model description.
     pub fn description(&self) -> &Arc<ModelDescription> {
         &self.description
+    }
+
+    /// The interface the instance was instantiated for.
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// Why an optional function of the table is absent.
+    fn absent_reason(&self) -> &'static str {
+        match self.interface {
+            Interface::CoSimulation => "the library does not export it",
+            Interface::ModelExchange => "it belongs to Co-Simulation and the instance is a Model Exchange one",
+        }
     }
 
     /// The life-cycle phase the wrapper believes the instance is in.
@@ -625,8 +633,12 @@ impl FmuInstance {
     /// `current_time + step`. `noSetFMUStatePriorToCurrentPoint` is false, so earlier
     /// states stay restorable.
     pub fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), FmuError> {
+        let do_step = self.core.functions.do_step.ok_or(FmuError::Unsupported {
+            function: "fmi2DoStep",
+            reason: "the instance is a Model Exchange one (the host integrates it)",
+        })?;
         // SAFETY: plain values.
-        self.core.call("fmi2DoStep", |f, c| unsafe { (f.do_step)(c, current_time, step, fmi2False) })?;
+        self.core.call("fmi2DoStep", |_, c| unsafe { do_step(c, current_time, step, fmi2False) })?;
         self.time = current_time + step;
         Ok(())
     }
@@ -845,8 +857,8 @@ impl FmuInstance {
     }
 
     fn can_state(&self) -> bool {
-        let cs = &self.description.co_simulation;
-        cs.can_get_and_set_fmu_state || cs.can_serialize_fmu_state
+        let caps = self.description.capabilities(self.interface);
+        caps.can_get_and_set_fmu_state || caps.can_serialize_fmu_state
     }
 
     /// `fmi2GetFMUstate`: save the current state into a new handle.
@@ -900,7 +912,7 @@ impl FmuInstance {
     /// `fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`.
     pub fn serialize_state(&mut self, state: &FmuState) -> Result<Vec<u8>, FmuError> {
         self.own(state)?;
-        let declared = self.description.co_simulation.can_serialize_fmu_state;
+        let declared = self.description.capabilities(self.interface).can_serialize_fmu_state;
         let size_fn = self.state_fn(
             self.core.functions.serialized_fmu_state_size,
             "fmi2SerializedFMUstateSize",
@@ -926,7 +938,7 @@ impl FmuInstance {
 
     /// `fmi2DeSerializeFMUstate`: a new state handle of this instance from bytes.
     pub fn deserialize_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmuError> {
-        let declared = self.description.co_simulation.can_serialize_fmu_state;
+        let declared = self.description.capabilities(self.interface).can_serialize_fmu_state;
         let de = self.state_fn(
             self.core.functions.deserialize_fmu_state,
             "fmi2DeSerializeFMUstate",
@@ -953,7 +965,7 @@ impl FmuInstance {
         dv_unknown: &mut [f64],
     ) -> Result<(), FmuError> {
         const F: &str = "fmi2GetDirectionalDerivative";
-        let declared = self.description.co_simulation.provides_directional_derivative;
+        let declared = self.description.capabilities(self.interface).provides_directional_derivative;
         let f = self.state_fn(
             self.core.functions.get_directional_derivative,
             F,
@@ -982,7 +994,7 @@ impl FmuInstance {
             .core
             .functions
             .cancel_step
-            .ok_or(FmuError::Unsupported { function: "fmi2CancelStep", reason: "the library does not export it" })?;
+            .ok_or(FmuError::Unsupported { function: "fmi2CancelStep", reason: self.absent_reason() })?;
         // SAFETY: valid component.
         self.core.call("fmi2CancelStep", |_, c| unsafe { f(c) })
     }
@@ -994,7 +1006,7 @@ impl FmuInstance {
             .core
             .functions
             .get_real_status
-            .ok_or(FmuError::Unsupported { function: "fmi2GetRealStatus", reason: "the library does not export it" })?;
+            .ok_or(FmuError::Unsupported { function: "fmi2GetRealStatus", reason: self.absent_reason() })?;
         let mut v = 0.0;
         // SAFETY: v is a valid out pointer.
         self.core.call("fmi2GetRealStatus", |_, c| unsafe { f(c, fmi2StatusKind::fmi2LastSuccessfulTime, &mut v) })?;
@@ -1003,10 +1015,11 @@ impl FmuInstance {
 
     /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU asks to end the simulation.
     pub fn terminated(&mut self) -> Result<bool, FmuError> {
-        let f = self.core.functions.get_boolean_status.ok_or(FmuError::Unsupported {
-            function: "fmi2GetBooleanStatus",
-            reason: "the library does not export it",
-        })?;
+        let f = self
+            .core
+            .functions
+            .get_boolean_status
+            .ok_or(FmuError::Unsupported { function: "fmi2GetBooleanStatus", reason: self.absent_reason() })?;
         let mut v = fmi2False;
         // SAFETY: v is a valid out pointer.
         self.core.call("fmi2GetBooleanStatus", |_, c| unsafe { f(c, fmi2StatusKind::fmi2Terminated, &mut v) })?;

@@ -1,7 +1,9 @@
 //! Loading an FMU's shared library (`binaries/linux64/<modelIdentifier>.so`) with
-//! libloading and resolving every FMI 2.0 common and Co-Simulation function up front.
+//! libloading and resolving, up front, the FMI 2.0 common functions and those of the one
+//! interface the library is loaded for (Co-Simulation or Model Exchange); the other
+//! interface's functions are not looked up, so an FMU that offers only one loads.
 //!
-//! The functions every Co-Simulation run needs are required; a missing one is an error
+//! The functions every run of the interface needs are required; a missing one is an error
 //! naming it. The functions that back an optional capability (FMU state, serialisation,
 //! directional derivatives, input/output derivatives, asynchronous status queries) are
 //! resolved too but stored as `Option`, because third-party FMUs sometimes omit them
@@ -14,7 +16,7 @@ use std::path::{Path, PathBuf};
 use fmi_sys::*;
 use thiserror::Error;
 
-use super::description::{check_model_identifier, CoSimulation};
+use super::description::{check_model_identifier, Interface, ModelDescription};
 
 /// Why the library could not be loaded.
 #[derive(Debug, Error)]
@@ -86,7 +88,9 @@ pub enum LibraryError {
     },
 }
 
-/// Every FMI 2.0 common and Co-Simulation function of one loaded library.
+/// The FMI 2.0 functions of one loaded library: the common ones, and those of the interface
+/// it was loaded for (`do_step` and the status functions for Co-Simulation, `me` for Model
+/// Exchange; the other interface's are `None`).
 ///
 /// The pointers stay valid as long as the [`Library`] that owns this table is alive.
 #[derive(Debug, Clone, Copy)]
@@ -110,7 +114,7 @@ pub struct Fmi2Functions {
     pub set_integer: fmi2SetIntegerTYPE,
     pub set_boolean: fmi2SetBooleanTYPE,
     pub set_string: fmi2SetStringTYPE,
-    pub do_step: fmi2DoStepTYPE,
+    pub do_step: Option<fmi2DoStepTYPE>,
     pub get_fmu_state: Option<fmi2GetFMUstateTYPE>,
     pub set_fmu_state: Option<fmi2SetFMUstateTYPE>,
     pub free_fmu_state: Option<fmi2FreeFMUstateTYPE>,
@@ -126,12 +130,31 @@ pub struct Fmi2Functions {
     pub get_integer_status: Option<fmi2GetIntegerStatusTYPE>,
     pub get_boolean_status: Option<fmi2GetBooleanStatusTYPE>,
     pub get_string_status: Option<fmi2GetStringStatusTYPE>,
+    pub me: Option<MeFunctions>,
+}
+
+/// The ten Model Exchange functions of FMI 2.0 section 3.2, all required when a library is
+/// loaded for Model Exchange.
+#[derive(Debug, Clone, Copy)]
+#[allow(missing_docs)]
+pub struct MeFunctions {
+    pub enter_event_mode: fmi2EnterEventModeTYPE,
+    pub new_discrete_states: fmi2NewDiscreteStatesTYPE,
+    pub enter_continuous_time_mode: fmi2EnterContinuousTimeModeTYPE,
+    pub completed_integrator_step: fmi2CompletedIntegratorStepTYPE,
+    pub set_time: fmi2SetTimeTYPE,
+    pub set_continuous_states: fmi2SetContinuousStatesTYPE,
+    pub get_derivatives: fmi2GetDerivativesTYPE,
+    pub get_event_indicators: fmi2GetEventIndicatorsTYPE,
+    pub get_continuous_states: fmi2GetContinuousStatesTYPE,
+    pub get_nominals_of_continuous_states: fmi2GetNominalsOfContinuousStatesTYPE,
 }
 
 /// A loaded FMU shared library with its resolved function table.
 #[derive(Debug)]
 pub struct Library {
     functions: Fmi2Functions,
+    interface: Interface,
     path: PathBuf,
     missing_optional: Vec<&'static str>,
     version: String,
@@ -170,12 +193,13 @@ pub fn library_path(root: &Path, model_identifier: &str) -> Result<PathBuf, Libr
 }
 
 impl Library {
-    /// Load the library at `path` and resolve every function; `cs` decides which of the
-    /// capability-backed functions are required.
+    /// Load the library at `path` for `interface` and resolve the common functions and
+    /// that interface's; the capabilities `md` declares for the interface decide which of
+    /// the capability-backed functions are required.
     ///
     /// # Safety
     /// Loading a shared library runs its initialisers: the caller trusts the FMU's code.
-    pub unsafe fn load(path: &Path, cs: &CoSimulation) -> Result<Self, LibraryError> {
+    pub unsafe fn load(path: &Path, md: &ModelDescription, interface: Interface) -> Result<Self, LibraryError> {
         if !path.is_file() {
             return Err(LibraryError::Missing { path: path.to_owned() });
         }
@@ -215,8 +239,41 @@ impl Library {
             }};
         }
 
-        let state = cs.can_get_and_set_fmu_state;
-        let ser = cs.can_serialize_fmu_state;
+        let caps = md.capabilities(interface);
+        let (state, ser) = (caps.can_get_and_set_fmu_state, caps.can_serialize_fmu_state);
+        let is_cs = interface == Interface::CoSimulation;
+        let cs = md.co_simulation.as_ref().filter(|_| is_cs);
+        let interpolates = cs.is_some_and(|c| c.can_interpolate_inputs);
+        let output_derivatives = cs.is_some_and(|c| c.max_output_derivative_order > 0);
+        // A function of the Co-Simulation interface: looked up only when loading for it.
+        macro_rules! cs_opt {
+            ($name:literal, $ty:ty, $needed:expr, $why:literal) => {
+                if is_cs {
+                    opt!($name, $ty, $needed, $why)
+                } else {
+                    None
+                }
+            };
+        }
+        let me = if is_cs {
+            None
+        } else {
+            Some(MeFunctions {
+                enter_event_mode: req!("fmi2EnterEventMode", fmi2EnterEventModeTYPE),
+                new_discrete_states: req!("fmi2NewDiscreteStates", fmi2NewDiscreteStatesTYPE),
+                enter_continuous_time_mode: req!("fmi2EnterContinuousTimeMode", fmi2EnterContinuousTimeModeTYPE),
+                completed_integrator_step: req!("fmi2CompletedIntegratorStep", fmi2CompletedIntegratorStepTYPE),
+                set_time: req!("fmi2SetTime", fmi2SetTimeTYPE),
+                set_continuous_states: req!("fmi2SetContinuousStates", fmi2SetContinuousStatesTYPE),
+                get_derivatives: req!("fmi2GetDerivatives", fmi2GetDerivativesTYPE),
+                get_event_indicators: req!("fmi2GetEventIndicators", fmi2GetEventIndicatorsTYPE),
+                get_continuous_states: req!("fmi2GetContinuousStates", fmi2GetContinuousStatesTYPE),
+                get_nominals_of_continuous_states: req!(
+                    "fmi2GetNominalsOfContinuousStates",
+                    fmi2GetNominalsOfContinuousStatesTYPE
+                ),
+            })
+        };
         let functions = Fmi2Functions {
             get_types_platform: req!("fmi2GetTypesPlatform", fmi2GetTypesPlatformTYPE),
             get_version: req!("fmi2GetVersion", fmi2GetVersionTYPE),
@@ -236,7 +293,7 @@ impl Library {
             set_integer: req!("fmi2SetInteger", fmi2SetIntegerTYPE),
             set_boolean: req!("fmi2SetBoolean", fmi2SetBooleanTYPE),
             set_string: req!("fmi2SetString", fmi2SetStringTYPE),
-            do_step: req!("fmi2DoStep", fmi2DoStepTYPE),
+            do_step: if is_cs { Some(req!("fmi2DoStep", fmi2DoStepTYPE)) } else { None },
             get_fmu_state: opt!(
                 "fmi2GetFMUstate",
                 fmi2GetFMUstateTYPE,
@@ -276,27 +333,28 @@ impl Library {
             get_directional_derivative: opt!(
                 "fmi2GetDirectionalDerivative",
                 fmi2GetDirectionalDerivativeTYPE,
-                cs.provides_directional_derivative,
+                caps.provides_directional_derivative,
                 "providesDirectionalDerivative is declared"
             ),
-            set_real_input_derivatives: opt!(
+            set_real_input_derivatives: cs_opt!(
                 "fmi2SetRealInputDerivatives",
                 fmi2SetRealInputDerivativesTYPE,
-                cs.can_interpolate_inputs,
+                interpolates,
                 "canInterpolateInputs is declared"
             ),
-            get_real_output_derivatives: opt!(
+            get_real_output_derivatives: cs_opt!(
                 "fmi2GetRealOutputDerivatives",
                 fmi2GetRealOutputDerivativesTYPE,
-                cs.max_output_derivative_order > 0,
+                output_derivatives,
                 "maxOutputDerivativeOrder > 0 is declared"
             ),
-            cancel_step: opt!("fmi2CancelStep", fmi2CancelStepTYPE, false, ""),
-            get_status: opt!("fmi2GetStatus", fmi2GetStatusTYPE, false, ""),
-            get_real_status: opt!("fmi2GetRealStatus", fmi2GetRealStatusTYPE, false, ""),
-            get_integer_status: opt!("fmi2GetIntegerStatus", fmi2GetIntegerStatusTYPE, false, ""),
-            get_boolean_status: opt!("fmi2GetBooleanStatus", fmi2GetBooleanStatusTYPE, false, ""),
-            get_string_status: opt!("fmi2GetStringStatus", fmi2GetStringStatusTYPE, false, ""),
+            cancel_step: cs_opt!("fmi2CancelStep", fmi2CancelStepTYPE, false, ""),
+            get_status: cs_opt!("fmi2GetStatus", fmi2GetStatusTYPE, false, ""),
+            get_real_status: cs_opt!("fmi2GetRealStatus", fmi2GetRealStatusTYPE, false, ""),
+            get_integer_status: cs_opt!("fmi2GetIntegerStatus", fmi2GetIntegerStatusTYPE, false, ""),
+            get_boolean_status: cs_opt!("fmi2GetBooleanStatus", fmi2GetBooleanStatusTYPE, false, ""),
+            get_string_status: cs_opt!("fmi2GetStringStatus", fmi2GetStringStatusTYPE, false, ""),
+            me,
         };
 
         // SAFETY: both functions take no arguments and return static C strings.
@@ -321,12 +379,17 @@ impl Library {
         if !missing_optional.is_empty() {
             log::debug!("{}: optional FMI functions not exported: {}", path.display(), missing_optional.join(", "));
         }
-        Ok(Self { functions, path: path.to_owned(), missing_optional, version, _lib: lib })
+        Ok(Self { functions, interface, path: path.to_owned(), missing_optional, version, _lib: lib })
     }
 
     /// The resolved function table.
     pub fn functions(&self) -> &Fmi2Functions {
         &self.functions
+    }
+
+    /// The interface the library was loaded for.
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     /// The library path.

@@ -39,7 +39,7 @@ use quick_xml::events::Event;
 use super::description::{ModelDescription, VarType};
 use super::input::{isclose, InputTable};
 use super::instance::{FmuError, FmuInstance, InstantiateOptions, Value};
-use super::library::library_path;
+use super::library::MeFunctions;
 use super::simulate::{apply_inputs, OutputPlan, SimulateOptions, SimulationResult};
 use super::{archive, Fmu};
 
@@ -120,21 +120,6 @@ impl MeStructure {
     }
 }
 
-/// The Model Exchange functions of a loaded library.
-#[derive(Clone, Copy)]
-struct MeFunctions {
-    enter_event_mode: fmi2EnterEventModeTYPE,
-    new_discrete_states: fmi2NewDiscreteStatesTYPE,
-    enter_continuous_time_mode: fmi2EnterContinuousTimeModeTYPE,
-    completed_integrator_step: fmi2CompletedIntegratorStepTYPE,
-    set_time: fmi2SetTimeTYPE,
-    set_continuous_states: fmi2SetContinuousStatesTYPE,
-    get_derivatives: fmi2GetDerivativesTYPE,
-    get_event_indicators: fmi2GetEventIndicatorsTYPE,
-    get_continuous_states: fmi2GetContinuousStatesTYPE,
-    get_nominals: fmi2GetNominalsOfContinuousStatesTYPE,
-}
-
 /// What `fmi2NewDiscreteStates` reported.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EventInfo {
@@ -154,50 +139,30 @@ pub struct MeInstance {
     f: MeFunctions,
     nx: usize,
     nz: usize,
-    // Declared last: unloaded after the instance is freed (the FmuInstance holds its own handle too).
-    _lib: libloading::Library,
 }
 
 impl MeInstance {
-    /// Instantiate `fmu` for Model Exchange.
+    /// Instantiate `fmu`, opened for Model Exchange ([`Fmu::open_for`]).
     pub fn instantiate(fmu: &Fmu, name: &str) -> Result<Self> {
+        let Some(f) = fmu.library().functions().me else {
+            bail!(
+                "{} was opened for {}; open it with Fmu::open_for(path, Interface::ModelExchange) to integrate it",
+                fmu.path().display(),
+                fmu.interface()
+            );
+        };
         let xml = std::fs::read_to_string(fmu.extracted_dir().join("modelDescription.xml"))
             .with_context(|| format!("cannot read the model description of {}", fmu.path().display()))?;
-        let me = MeStructure::from_xml(&xml)?.with_context(|| {
-            format!("{} has no <ModelExchange> element: it supports Co-Simulation only", fmu.path().display())
-        })?;
-        let path = library_path(fmu.extracted_dir(), &me.model_identifier)?;
-        // SAFETY: the same library the Fmu already loaded (opening an FMU means trusting its code).
-        let lib =
-            unsafe { libloading::Library::new(&path) }.with_context(|| format!("cannot load {}", path.display()))?;
-        macro_rules! sym {
-            ($name:literal, $ty:ty) => {
-                // SAFETY: the symbol is declared by FMI 2.0 with exactly this signature.
-                *unsafe { lib.get::<$ty>($name) }
-                    .with_context(|| format!("{} does not export {}", path.display(), $name))?
-            };
-        }
-        let f = MeFunctions {
-            enter_event_mode: sym!("fmi2EnterEventMode", fmi2EnterEventModeTYPE),
-            new_discrete_states: sym!("fmi2NewDiscreteStates", fmi2NewDiscreteStatesTYPE),
-            enter_continuous_time_mode: sym!("fmi2EnterContinuousTimeMode", fmi2EnterContinuousTimeModeTYPE),
-            completed_integrator_step: sym!("fmi2CompletedIntegratorStep", fmi2CompletedIntegratorStepTYPE),
-            set_time: sym!("fmi2SetTime", fmi2SetTimeTYPE),
-            set_continuous_states: sym!("fmi2SetContinuousStates", fmi2SetContinuousStatesTYPE),
-            get_derivatives: sym!("fmi2GetDerivatives", fmi2GetDerivativesTYPE),
-            get_event_indicators: sym!("fmi2GetEventIndicators", fmi2GetEventIndicatorsTYPE),
-            get_continuous_states: sym!("fmi2GetContinuousStates", fmi2GetContinuousStatesTYPE),
-            get_nominals: sym!("fmi2GetNominalsOfContinuousStates", fmi2GetNominalsOfContinuousStatesTYPE),
-        };
-        let inst = FmuInstance::instantiate_typed(
+        let me = MeStructure::from_xml(&xml)?
+            .with_context(|| format!("{} has no <ModelExchange> element", fmu.path().display()))?;
+        let inst = FmuInstance::instantiate(
             Arc::clone(fmu.library()),
             Arc::clone(fmu.description()),
-            None,
+            Some(Arc::clone(&fmu.archive)),
             name,
             InstantiateOptions::default(),
-            fmi2Type::fmi2ModelExchange,
         )?;
-        Ok(Self { inst, f, nx: me.states, nz: me.event_indicators, _lib: lib })
+        Ok(Self { inst, f, nx: me.states, nz: me.event_indicators })
     }
 
     /// The common functions (values, initialisation, termination).
@@ -255,7 +220,7 @@ impl MeInstance {
 
     /// `fmi2GetNominalsOfContinuousStates`.
     pub fn get_nominals(&mut self, n: &mut [f64]) -> Result<(), FmuError> {
-        let f = self.f.get_nominals;
+        let f = self.f.get_nominals_of_continuous_states;
         // SAFETY: n has n.len() elements.
         self.inst.call_raw("fmi2GetNominalsOfContinuousStates", |c| unsafe { f(c, n.as_mut_ptr(), n.len()) })
     }

@@ -1,5 +1,5 @@
-//! The FMU importer: open an FMI 2.0 Co-Simulation `.fmu`, read its model description,
-//! load its shared library and instantiate it.
+//! The FMU importer: open an FMI 2.0 `.fmu` for Co-Simulation or Model Exchange, read its
+//! model description, load its shared library for that interface and instantiate it.
 //!
 //! ```no_run
 //! # fn main() -> anyhow::Result<()> {
@@ -40,7 +40,7 @@ use std::sync::Arc;
 use thiserror::Error;
 
 pub use archive::{ArchiveError, ExtractLimits, ExtractedFmu};
-pub use description::{Causality, DescriptionError, ModelDescription, ScalarVariable, VarType, Variability};
+pub use description::{Causality, DescriptionError, Interface, ModelDescription, ScalarVariable, VarType, Variability};
 pub use instance::{FmuError, FmuInstance, FmuState, InstantiateOptions, Phase, Value};
 pub use library::{Library, LibraryError};
 
@@ -64,12 +64,28 @@ pub enum OpenError {
         /// The parse error (boxed: it is large).
         source: Box<DescriptionError>,
     },
+    /// The FMU does not offer the interface it was opened for.
+    #[error("{fmu} has no {asked} interface (no <{element}> element){}", match .available {
+        Some(other) => format!("; it offers {other} only"),
+        None => String::new(),
+    })]
+    NoInterface {
+        /// The FMU path.
+        fmu: PathBuf,
+        /// The interface asked for.
+        asked: Interface,
+        /// Its XML element name.
+        element: &'static str,
+        /// The other interface, when the FMU has it.
+        available: Option<Interface>,
+    },
     /// The shared library could not be loaded.
     #[error(transparent)]
     Library(#[from] LibraryError),
 }
 
-/// An opened FMU: the extracted archive, its model description and its loaded library.
+/// An opened FMU: the extracted archive, its model description and its library, loaded for
+/// one interface.
 ///
 /// Instances keep all three alive, so the `Fmu` may be dropped before its instances.
 #[derive(Debug, Clone)]
@@ -81,20 +97,45 @@ pub struct Fmu {
 }
 
 impl Fmu {
-    /// Extract (into a fresh temporary directory), parse and load an `.fmu`.
+    /// Extract (into a fresh temporary directory), parse and load an `.fmu` for
+    /// Co-Simulation.
     pub fn open(path: &Path) -> Result<Self, OpenError> {
-        Self::open_with(path, None, ExtractLimits::default())
+        Self::open_for(path, Interface::CoSimulation)
+    }
+
+    /// Extract, parse and load an `.fmu` for `interface`: refused when its model description
+    /// does not declare that interface.
+    pub fn open_for(path: &Path, interface: Interface) -> Result<Self, OpenError> {
+        Self::open_with_interface(path, None, ExtractLimits::default(), interface)
     }
 
     /// As [`open`](Self::open), extracting into a new directory under `parent`.
     pub fn open_with(path: &Path, parent: Option<&Path>, limits: ExtractLimits) -> Result<Self, OpenError> {
+        Self::open_with_interface(path, parent, limits, Interface::CoSimulation)
+    }
+
+    /// As [`open_for`](Self::open_for), extracting into a new directory under `parent`.
+    pub fn open_with_interface(
+        path: &Path,
+        parent: Option<&Path>,
+        limits: ExtractLimits,
+        interface: Interface,
+    ) -> Result<Self, OpenError> {
         let archive = archive::extract_with(path, parent, limits)?;
         let description = Self::read_description(path, &archive)?;
-        let lib_path = library::library_path(archive.path(), &description.co_simulation.model_identifier)?;
+        let Some(identifier) = description.model_identifier(interface) else {
+            let (element, other) = match interface {
+                Interface::CoSimulation => ("CoSimulation", Interface::ModelExchange),
+                Interface::ModelExchange => ("ModelExchange", Interface::CoSimulation),
+            };
+            let available = description.model_identifier(other).map(|_| other);
+            return Err(OpenError::NoInterface { fmu: path.to_owned(), asked: interface, element, available });
+        };
+        let lib_path = library::library_path(archive.path(), identifier)?;
         // SAFETY: opening an FMU means trusting its binary; this is the importer's purpose.
-        let library = unsafe { Library::load(&lib_path, &description.co_simulation) }?;
+        let library = unsafe { Library::load(&lib_path, &description, interface) }?;
         log::debug!(
-            "opened {} (model {}, GUID {}) extracted to {}",
+            "opened {} for {interface} (model {}, GUID {}) extracted to {}",
             path.display(),
             description.model_name,
             description.guid,
@@ -144,7 +185,13 @@ impl Fmu {
         &self.library
     }
 
-    /// Instantiate a Co-Simulation instance with default options.
+    /// The interface the FMU was opened for.
+    pub fn interface(&self) -> Interface {
+        self.library.interface()
+    }
+
+    /// Instantiate an instance of the interface the FMU was opened for, with default
+    /// options (for Model Exchange, [`me::MeInstance`] adds the ME functions).
     pub fn instantiate(&self, name: &str) -> Result<FmuInstance, FmuError> {
         self.instantiate_with(name, InstantiateOptions::default())
     }

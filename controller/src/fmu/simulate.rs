@@ -10,7 +10,7 @@ use std::io::Write;
 
 use anyhow::{ensure, Context, Result};
 
-use super::description::{ModelDescription, VarType};
+use super::description::{Interface, ModelDescription, VarType};
 use super::input::{isclose, InputTable};
 use super::instance::{FmuInstance, Value};
 use super::Fmu;
@@ -199,6 +199,12 @@ pub fn simulate(fmu: &Fmu, opts: &SimulateOptions) -> Result<SimulationResult> {
         opts.stop_time,
         opts.start_time
     );
+    ensure!(
+        fmu.interface() == Interface::CoSimulation,
+        "{} was opened for {}: the Co-Simulation run needs it opened for Co-Simulation",
+        fmu.path().display(),
+        fmu.interface()
+    );
     let md = fmu.description().clone();
     let mut inst = fmu.instantiate("agv-simulate").context("cannot instantiate the FMU")?;
 
@@ -225,7 +231,7 @@ pub fn simulate(fmu: &Fmu, opts: &SimulateOptions) -> Result<SimulationResult> {
     let mut reals = vec![0.0; plan.real_vrs.len()];
     let mut ints = vec![0; plan.int_vrs.len()];
     let events = opts.input.as_ref().map(InputTable::events).unwrap_or_default();
-    let variable_step = md.co_simulation.can_handle_variable_communication_step_size;
+    let variable_step = md.co_simulation.as_ref().is_some_and(|c| c.can_handle_variable_communication_step_size);
     let expected_rows = ((opts.stop_time - opts.start_time) / opts.step).ceil().min(1e7) as usize + 1;
     let mut rows = Vec::with_capacity(expected_rows);
     let mut time = opts.start_time;
