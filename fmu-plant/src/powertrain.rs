@@ -81,9 +81,18 @@ fn tc_k(p: &Params) -> [f64; 6] {
     [p.tc_K_0, p.tc_K_025, p.tc_K_05, p.tc_K_075, p.tc_K_09, p.tc_K_1]
 }
 
+/// Width in speed ratio of the blend from the driving branch's torque at the coupling point
+/// into the overrun branch (see [`torque_converter`]).
+pub const TC_BLEND: f64 = 0.01;
+
 /// Pump and turbine torques of the torque converter, eqs 2.21-2.23. Returns
 /// (tau_pump, tau_turbine). Above w_r = 1 the converter runs as a fluid coupling in reverse
 /// (engine braking) with the coupling-point capacity factor.
+///
+/// Eq. 2.21's sign(1 - w_r) makes the torque jump at w_r = 1 from the driving branch's
+/// (omega_p / K_1)^2 to the overrun branch's 0; over w_r in (1, 1 + TC_BLEND] the torque
+/// passes linearly from the one to the other instead, so the right-hand side is continuous
+/// and the brief sliding on w_r = 1 of a braked coast becomes a boundary layer.
 pub fn torque_converter(p: &Params, omega_pump: f64, omega_turbine: f64) -> (f64, f64) {
     let wp = omega_pump.max(1e-3);
     let wr = (omega_turbine / wp).max(0.0); // eq. 2.23
@@ -96,7 +105,10 @@ pub fn torque_converter(p: &Params, omega_pump: f64, omega_turbine: f64) -> (f64
         // smooth onset from w_r = 1 (the capacity factor there is 35).
         let k = p.tc_K_1;
         let slip = omega_turbine - wp;
-        let tp = -(slip * (omega_turbine / k).powi(2) / (slip + 0.05 * omega_turbine + 1e-6)).max(0.0);
+        let over = -(slip * (omega_turbine / k).powi(2) / (slip + 0.05 * omega_turbine + 1e-6)).max(0.0);
+        // The blend from the driving branch at w_r = 1 (torque ratio 1 there, eq. 2.22).
+        let lambda = ((wr - 1.0) / TC_BLEND).min(1.0);
+        let tp = (1.0 - lambda) * (wp / k).powi(2) + lambda * over;
         (tp, tp)
     }
 }
@@ -187,6 +199,27 @@ mod tests {
         assert!((tp1 - (150.0f64 / p.tc_K_1).powi(2)).abs() < 1e-9 && (tt1 - tp1).abs() < 1e-12);
         let (tpo, _) = torque_converter(&p, 150.0, 160.0);
         assert!(tpo < 0.0, "overrun brakes the turbine");
+    }
+
+    #[test]
+    fn converter_torque_is_continuous_through_the_coupling_point() {
+        let p = Params::default();
+        let wp = 176.0;
+        let coupling = (wp / p.tc_K_1).powi(2);
+        for wr in [1.0, 1.0 + TC_BLEND] {
+            let (below, above) = (torque_converter(&p, wp, wp * wr - 1e-9), torque_converter(&p, wp, wp * wr + 1e-9));
+            assert!((below.0 - above.0).abs() < 1e-6 && (below.1 - above.1).abs() < 1e-6, "jump at w_r = {wr}");
+        }
+        // Through the blend the torque falls steadily from the coupling torque to the overrun one.
+        let over = torque_converter(&p, wp, wp * (1.0 + TC_BLEND)).0;
+        let mut last = coupling;
+        for i in 1..=10 {
+            let t = torque_converter(&p, wp, wp * (1.0 + 0.1 * i as f64 * TC_BLEND));
+            assert!(t.0 < last && t.0 >= over - 1e-12, "w_r = 1 + {} blend: {t:?}", 0.1 * i as f64);
+            assert_eq!(t.0, t.1, "a fluid coupling above w_r = 1");
+            last = t.0;
+        }
+        assert!(over < 0.0 && coupling > 20.0);
     }
 
     #[test]

@@ -544,6 +544,11 @@ pub fn simulate_me(fmu: &Fmu, opts: &SimulateOptions, rtol: f64) -> Result<(Simu
                 }
                 let te = t + hi * hs;
                 hermite(hi, hs, &x, &f0, &x1, &f1, &mut xe);
+                run.indicators(te, &xe, &mut z1)?;
+                if log::log_enabled!(log::Level::Debug) {
+                    let which: Vec<usize> = (0..nz).filter(|&i| (z0[i] > 0.0) != (z1[i] > 0.0)).collect();
+                    log::debug!("state event at t = {te} s: indicators {which:?} changed domain");
+                }
                 x.copy_from_slice(&xe);
                 t = te;
                 run.stats.state_events += 1;
