@@ -41,8 +41,8 @@ const DESCRIPTION: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 </fmiModelDescription>
 "#;
 
-/// Compile the ball and pack it as `<dir>/ball.fmu`.
-fn build_ball(dir: &Path) -> PathBuf {
+/// Compile the ball (with the C preprocessor `defines`) and pack it as `<dir>/ball.fmu`.
+fn build_ball_with(dir: &Path, defines: &[&str]) -> PathBuf {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bouncing_ball_me.c");
     let so = dir.join("ball.so");
     let out = Command::new("cc")
@@ -50,6 +50,7 @@ fn build_ball(dir: &Path) -> PathBuf {
         .arg(&so)
         .arg(&src)
         .arg("-lm")
+        .args(defines.iter().map(|d| format!("-D{d}")))
         .output()
         .expect("a C compiler (cc) is needed to build the test FMU");
     assert!(out.status.success(), "cc failed: {}", String::from_utf8_lossy(&out.stderr));
@@ -62,6 +63,10 @@ fn build_ball(dir: &Path) -> PathBuf {
     w.write_all(&std::fs::read(&so).unwrap()).unwrap();
     w.finish().unwrap();
     fmu
+}
+
+fn build_ball(dir: &Path) -> PathBuf {
+    build_ball_with(dir, &[])
 }
 
 /// The closed-form height and speed at `t`, and the bounces so far.
@@ -168,4 +173,32 @@ fn agv_fmu_simulate_integrates_the_bouncing_ball_as_the_closed_form_says() {
     println!("bouncing ball: largest |h - exact| {worst_h:.2e} m, |v - exact| {worst_v:.2e} m/s");
     assert!(worst_h < 1e-8 && worst_v < 1e-8, "h off by {worst_h} m, v by {worst_v} m/s");
     assert_eq!(rows.last().unwrap()[3], 3.0, "three bounces in 2 s from 1.5 m");
+}
+
+#[test]
+fn a_chattering_fmu_stops_with_an_error_instead_of_hanging() {
+    // dh/dt = -sign(h) from h0 = 1: at t = 1 s every step crosses h = 0 and is pushed back.
+    let dir = tempfile::tempdir().unwrap();
+    let path = build_ball_with(dir.path(), &["CHATTER"]);
+    let out = dir.path().join("ball.csv");
+    let started = std::time::Instant::now();
+    let e = agv::cli::run(agv::cli::Cli::parse_from([
+        "agv",
+        "fmu",
+        "simulate",
+        path.to_str().unwrap(),
+        "--stop-time",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]))
+    .unwrap_err();
+    let e = format!("{e:#}");
+    let secs = started.elapsed().as_secs_f64();
+    println!("{e} after {secs:.2} s");
+    assert!(
+        e.contains("event indicators chatter at t = 1") || e.contains("event indicators chatter at t = 0.99"),
+        "{e}"
+    );
+    assert!(secs < 30.0, "it stopped promptly ({secs} s)");
 }

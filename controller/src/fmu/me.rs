@@ -23,7 +23,9 @@
 //! - an event (state, time, input, or a step event asked for by
 //!   `fmi2CompletedIntegratorStep`): `fmi2EnterEventMode`, the inputs after the event,
 //!   `fmi2NewDiscreteStates` until no new discrete states are needed,
-//!   `fmi2EnterContinuousTimeMode`, and the states read back if the FMU changed them.
+//!   `fmi2EnterContinuousTimeMode`, and the states read back if the FMU changed them;
+//! - 100 state events in a row, each less than 1e-9 s after the one before, stop the run
+//!   with an error (chattering: the solution slides along a discontinuity), not a hang.
 //!
 //! An explicit method: stiff FMUs need small steps (the plant's fastest mode, about
 //! -420 1/s for a braked wheel near standstill, allows about 8 ms; DOPRI5's stability
@@ -396,6 +398,10 @@ fn crossed(z0: &[f64], z1: &[f64]) -> bool {
     z0.iter().zip(z1).any(|(a, b)| (*a > 0.0) != (*b > 0.0))
 }
 
+/// Consecutive state events, each less than 1e-9 s after the previous, after which a run
+/// stops as chattering.
+const MAX_CHATTER: u32 = 100;
+
 /// Run the FMU through Model Exchange with the integrator of the module documentation,
 /// relative tolerance `rtol`. Outputs are recorded at the start, at every `step` and at
 /// input events, as [`super::simulate::simulate`] does for Co-Simulation.
@@ -485,6 +491,7 @@ pub fn simulate_me(fmu: &Fmu, opts: &SimulateOptions, rtol: f64) -> Result<(Simu
     let mut h = opts.step.min(1e-3);
     let mut n_out: u64 = 0;
     let mut stop = false;
+    let (mut last_state_event, mut chatter) = (f64::NEG_INFINITY, 0u32);
     while !(stop || t > opts.stop_time || isclose(t, opts.stop_time)) {
         let next_regular = t0 + (n_out + 1) as f64 * opts.step;
         let next_input = InputTable::next_event(&events, t);
@@ -549,6 +556,19 @@ pub fn simulate_me(fmu: &Fmu, opts: &SimulateOptions, rtol: f64) -> Result<(Simu
                     let which: Vec<usize> = (0..nz).filter(|&i| (z0[i] > 0.0) != (z1[i] > 0.0)).collect();
                     log::debug!("state event at t = {te} s: indicators {which:?} changed domain");
                 }
+                // Events that follow each other without time advancing are chattering (a
+                // sliding mode of a discontinuous right-hand side): give up instead of hanging.
+                if te - last_state_event < 1e-9 * te.abs().max(1.0) {
+                    chatter += 1;
+                    ensure!(
+                        chatter < MAX_CHATTER,
+                        "the FMU's event indicators chatter at t = {te} s: {MAX_CHATTER} state events without time \
+                         advancing by 1e-9 s (a discontinuous right-hand side that the solution slides along)"
+                    );
+                } else {
+                    chatter = 0;
+                }
+                last_state_event = te;
                 x.copy_from_slice(&xe);
                 t = te;
                 run.stats.state_events += 1;
