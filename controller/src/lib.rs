@@ -19,4 +19,5 @@ pub mod ocp;
 pub mod perception;
 pub mod report;
 pub mod scenario;
+pub mod search;
 pub mod sim;

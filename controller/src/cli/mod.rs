@@ -9,6 +9,7 @@ pub mod plot;
 pub mod run;
 pub mod scan;
 pub mod scenarios;
+pub mod study;
 
 use clap::{ArgAction, Parser, Subcommand};
 
@@ -42,6 +43,8 @@ pub enum Command {
     Characterize(characterize::CharacterizeArgs),
     /// Draw the standard figure of a time-series CSV as SVG.
     Plot(plot::PlotArgs),
+    /// Run a study of the thesis (`fidelity`: Ch. 3).
+    Study(study::StudyArgs),
 }
 
 /// Set up env_logger from the verbosity flags; RUST_LOG directives apply on top.
@@ -76,5 +79,6 @@ pub fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Scan(args) => scan::run(&args, cli.quiet).map(|()| 0),
         Command::Run(args) => run::run(args),
         Command::Scenarios(args) => scenarios::run(&args).map(|()| 0),
+        Command::Study(args) => study::run(args),
     }
 }

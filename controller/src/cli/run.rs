@@ -1,6 +1,7 @@
 //! `agv run`: one closed-loop run of a controller on the plant FMU (the constant-speed NLMPC
 //! of Ch. 5 by default).
 
+use super::study;
 use crate::characterize::Limits;
 use crate::control::ControllerKind;
 use crate::fmu::Fmu;
@@ -169,6 +170,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
     }
     match kind {
         ControllerKind::ConstantSpeed => {}
+        ControllerKind::ExhaustiveSearch => return study::run_exhaustive(&args, scenario, &limits),
         other => anyhow::bail!(
             "scenario {} is for the {} controller, which agv does not have yet; \
              `--controller constant-speed` runs the Chapter 5 NLMPC on it",

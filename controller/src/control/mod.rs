@@ -100,6 +100,14 @@ pub trait Controller {
     fn steering_limit(&self) -> Option<f64> {
         None
     }
+    /// Whether the controller predicts with the plant FMU itself and needs the plant's state
+    /// at each step; the closed loop then calls [`Controller::plant_state`] before `step`.
+    fn wants_plant_state(&self) -> bool {
+        false
+    }
+    /// The plant's serialised state at the coming step's time (only when
+    /// [`Controller::wants_plant_state`]).
+    fn plant_state(&mut self, _state: crate::sim::plant::PlantState) {}
     /// One step from the observation.
     fn step(&mut self, obs: &Observation) -> Step;
 }

@@ -330,6 +330,9 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
             let scan = field.scan(crate::perception::P2::new(o.x, o.y), o.psi, &lidar);
             let state =
                 VehicleState { x: o.x, y: o.y, psi: o.psi, u: o.u, v: o.v, r: o.yaw_rate, delta: steer, a_x: o.a_x };
+            if controller.wants_plant_state() {
+                controller.plant_state(plant.serialize().with_context(|| format!("plant state at t = {t:.2} s"))?);
+            }
             let step = controller.step(&Observation { t, state, scan: &scan });
             commands = step.commands;
             cmd_t0 = t;

@@ -111,6 +111,13 @@ pub fn check_required(fmu: &Fmu) -> Result<()> {
     Ok(())
 }
 
+/// A plant state serialised by [`PlantFmu::serialize`] and the time it was taken at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantState {
+    pub bytes: Vec<u8>,
+    pub time: f64,
+}
+
 /// A running plant instance.
 pub struct PlantFmu {
     inst: FmuInstance,
@@ -206,6 +213,31 @@ impl PlantFmu {
         self.inst.set_state_at(&snapshot.0, snapshot.1)?;
         self.time = snapshot.1;
         self.read()
+    }
+
+    /// [`PlantFmu::save`] into an existing snapshot (no new allocation), or a new one.
+    pub fn save_into(&mut self, snapshot: &mut Option<(FmuState, f64)>) -> Result<()> {
+        match snapshot {
+            Some((s, t)) => {
+                self.inst.update_state(s)?;
+                *t = self.time;
+            }
+            None => *snapshot = Some(self.save()?),
+        }
+        Ok(())
+    }
+
+    /// The complete plant state as bytes (fmi2SerializeFMUstate), to copy into another
+    /// instance of the same FMU ([`PlantFmu::restore_serialized`]).
+    pub fn serialize(&mut self) -> Result<PlantState> {
+        let (s, time) = self.save()?;
+        Ok(PlantState { bytes: self.inst.serialize_state(&s)?, time })
+    }
+
+    /// Take over a state that [`PlantFmu::serialize`] wrote from an instance of the same FMU.
+    pub fn restore_serialized(&mut self, state: &PlantState) -> Result<()> {
+        let s = self.inst.deserialize_state(&state.bytes).context("cannot deserialise the plant state")?;
+        self.restore(&(s, state.time))
     }
 
     /// Any real variable by name (parameters, for example).

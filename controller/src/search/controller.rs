@@ -1,0 +1,159 @@
+//! The exhaustive-search MPC as a [`Controller`]: at each step the safe polygon of the scan,
+//! the tree search with the chosen prediction model, and the first T_e of the least-cost
+//! leaf; re-planned from the measured state (and, for the 14-DoF model, the plant's own
+//! state) at the next step.
+
+use super::config::SearchConfig;
+use super::fmu_predictor::FmuRollout;
+use super::predictor::{ModelKind, Rollout, TwoDofRollout};
+use super::safe::SafePolygon;
+use super::tree::{self, Branch, Problem};
+use crate::control::{Commands, Controller, Observation, Step};
+use crate::fmu::Fmu;
+use crate::mpc::{SolveRecord, SolveStatus, StepPlan};
+use crate::nlp::Status;
+use crate::perception::PerceptionParams;
+use crate::scenario::Scenario;
+use crate::sim::plant::PlantState;
+use anyhow::Result;
+use std::time::Instant;
+
+/// The controller of Ch. 3.
+pub struct ExhaustiveSearch {
+    cfg: SearchConfig,
+    model: ModelKind,
+    perception: PerceptionParams,
+    target: (f64, f64),
+    workers: Vec<Box<dyn Rollout>>,
+    plant: Option<PlantState>,
+    /// The steering of the last executed plan from its step's time, and that time.
+    previous: Option<(f64, Vec<f64>, Vec<(f64, f64)>)>,
+}
+
+impl ExhaustiveSearch {
+    /// The controller for `scenario` with prediction model `model`; `fmu` is the plant FMU,
+    /// needed by the 14-DoF model (its predictor instances). `drag_load_transfer`: see
+    /// [`ModelKind::two_dof`].
+    pub fn new(
+        cfg: SearchConfig,
+        model: ModelKind,
+        scenario: &Scenario,
+        fmu: Option<&Fmu>,
+        drag_load_transfer: bool,
+    ) -> Result<Self> {
+        cfg.validate()?;
+        let threads = match cfg.threads {
+            0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            n => n,
+        }
+        .clamp(1, 64);
+        let mut workers: Vec<Box<dyn Rollout>> = Vec::with_capacity(threads);
+        for k in 0..threads {
+            workers.push(match model.two_dof(cfg.speed, drag_load_transfer) {
+                Some(m) => Box::new(TwoDofRollout::new(m)),
+                None => {
+                    let fmu = fmu.ok_or_else(|| anyhow::anyhow!("the 14-DoF prediction model needs the plant FMU"))?;
+                    Box::new(FmuRollout::new(fmu, &format!("predictor-{k}"), cfg.speed)?)
+                }
+            });
+        }
+        let mut perception = scenario.perception_params();
+        perception.safety_margin = cfg.safety_margin;
+        Ok(Self {
+            cfg,
+            model,
+            perception,
+            target: (scenario.target.x, scenario.target.y),
+            workers,
+            plant: None,
+            previous: None,
+        })
+    }
+
+    pub fn config(&self) -> &SearchConfig {
+        &self.cfg
+    }
+
+    pub fn model(&self) -> ModelKind {
+        self.model
+    }
+
+    /// The steering of the previous plan from time `t` on, if it reaches past `t`.
+    fn previous_from(&self, t: f64) -> Option<(Vec<f64>, Vec<(f64, f64)>)> {
+        let (t0, steer, path) = self.previous.as_ref()?;
+        let k = ((t - t0) / self.cfg.dt).round() as usize;
+        (k + 1 < steer.len()).then(|| (steer[k..].to_vec(), path[k.min(path.len())..].to_vec()))
+    }
+}
+
+impl Controller for ExhaustiveSearch {
+    fn name(&self) -> &str {
+        "exhaustive-search"
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        serde_json::json!({
+            "prediction_model": self.model.name(),
+            "search": self.cfg,
+            "perception": self.perception,
+        })
+    }
+
+    fn steering_limit(&self) -> Option<f64> {
+        Some(self.cfg.delta_max)
+    }
+
+    fn wants_plant_state(&self) -> bool {
+        self.model == ModelKind::FourteenDof
+    }
+
+    fn plant_state(&mut self, state: PlantState) {
+        self.plant = Some(state);
+    }
+
+    fn step(&mut self, obs: &Observation) -> Step {
+        let started = Instant::now();
+        let safe = SafePolygon::from_scan(obs.scan, &self.perception, self.cfg.range_slack);
+        let pool = self.cfg.pool();
+        let problem =
+            Problem { cfg: &self.cfg, pool, target: self.target, start: obs.state, plant: self.plant.as_ref() };
+        let found = tree::search(&problem, &mut self.workers, &|x, y| safe.contains(x, y));
+        let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+        let (best, deepest, leaves, nodes, why) = match found {
+            Ok(r) => (r.best, r.deepest, r.leaves, r.nodes, "no leaf survived".to_string()),
+            Err(e) => {
+                log::warn!("t = {:.2} s: the search failed: {e:#}", obs.t);
+                (None, None, 0, 0, format!("the search failed: {e}"))
+            }
+        };
+        let (status, objective) = match &best {
+            Some(b) => (SolveStatus::Solved(Status::Converged), b.cost),
+            None => (SolveStatus::NotSolved(why.clone()), f64::NAN),
+        };
+        // No surviving leaf: the previous plan's remainder, else the deepest feasible branch.
+        let (steering, path, failsafe) = if let Some(b) = best {
+            (b.steering, b.path, None)
+        } else if let Some((s, p)) = self.previous_from(obs.t) {
+            (s, p, Some(format!("{why}: the previous plan's remainder")))
+        } else if let Some(Branch { steering, path, levels, .. }) = deepest {
+            let n = levels.len();
+            (steering, path, Some(format!("{why}: the deepest feasible branch ({n} of {} intervals)", self.cfg.np)))
+        } else {
+            (vec![obs.state.delta], Vec::new(), Some(format!("{why}: no feasible interval, steering held")))
+        };
+        if let Some(f) = &failsafe {
+            log::info!("t = {:.2} s: {f}", obs.t);
+        }
+        self.previous = Some((obs.t, steering.clone(), path.clone()));
+        let solve =
+            SolveRecord { t: obs.t, terminal: 0, regions: leaves, status, objective, iterations: nodes, solve_ms };
+        let plan =
+            StepPlan { t: obs.t, path, steering: steering.clone(), speed: Vec::new(), horizon: self.cfg.tp, failsafe };
+        Step {
+            commands: Commands { sample: self.cfg.dt, steering, speed: None },
+            next: obs.t + self.cfg.te,
+            plan: Some(plan),
+            solves: vec![solve],
+        }
+    }
+}
