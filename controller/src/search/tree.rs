@@ -2,7 +2,8 @@
 //! sequences. Each of the n_p intervals holds one level of the pool (B.14), reached from the
 //! angle at the interval's start by a ramp at gamma_max (B.6); a branch whose predicted
 //! front centre leaves the safe region (B.12) or whose predicted tire load drops below the
-//! limit is cut there; every complete leaf costs J = s_f + w_cf d (B.8, B.9, B.15).
+//! limit is cut there; every complete leaf costs J = s_f + w_cf d (B.8, B.9, B.15), s_f
+//! the end point's distance to the target unless the path passes nearer on the way.
 //! The subtrees below the first two levels are shared out to the workers.
 
 use super::config::SearchConfig;
@@ -20,7 +21,8 @@ pub struct Branch {
     pub levels: Vec<usize>,
     /// J = s_f + w_cf d (B.8).
     pub cost: f64,
-    /// Distance of the branch's end point to the target [m] (B.9).
+    /// Distance of the branch's end point to the target [m] (B.9); the least distance along
+    /// the branch if that is smaller (a prediction that passes the target).
     pub s_f: f64,
     /// Steering variation d = sum |delta_i - delta_(i-1)| [deg] (B.15), delta_0 the angle
     /// at the step.
@@ -133,8 +135,14 @@ impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
 
     /// The branch as it stands.
     fn branch(&self) -> Branch {
-        let &(x, y) = self.path.last().unwrap_or(&(self.p.start.x, self.p.start.y));
-        let s_f = (self.p.target.0 - x).hypot(self.p.target.1 - y);
+        // s_f (B.9) is the end point's distance to the target, or the least distance along
+        // the path when the prediction passes the target before its end (the run ends there).
+        let (tx, ty) = self.p.target;
+        let s_f = self
+            .path
+            .iter()
+            .map(|&(x, y)| (tx - x).hypot(ty - y))
+            .fold((tx - self.p.start.x).hypot(ty - self.p.start.y), f64::min);
         let mut prev = self.p.start.delta;
         let mut d = 0.0;
         for &i in &self.levels {
