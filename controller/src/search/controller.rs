@@ -130,16 +130,23 @@ impl Controller for ExhaustiveSearch {
             Some(b) => (SolveStatus::Solved(Status::Converged), b.cost),
             None => (SolveStatus::NotSolved(why.clone()), f64::NAN),
         };
-        // No surviving leaf: the previous plan's remainder, else the deepest feasible branch.
-        let (steering, path, failsafe) = if let Some(b) = best {
-            (b.steering, b.path, None)
-        } else if let Some((s, p)) = self.previous_from(obs.t) {
-            (s, p, Some(format!("{why}: the previous plan's remainder")))
-        } else if let Some(Branch { steering, path, levels, .. }) = deepest {
-            let n = levels.len();
-            (steering, path, Some(format!("{why}: the deepest feasible branch ({n} of {} intervals)", self.cfg.np)))
-        } else {
-            (vec![obs.state.delta], Vec::new(), Some(format!("{why}: no feasible interval, steering held")))
+        // No surviving leaf: the longer of the two known-safe continuations, the previous
+        // plan's remainder (safe in the previous scan) and the deepest feasible branch (safe
+        // in this one), the latter on a tie.
+        let remainder = self.previous_from(obs.t);
+        let deepest = deepest.filter(|b| !b.steering.is_empty());
+        let (steering, path, failsafe) = match (best, remainder, deepest) {
+            (Some(b), _, _) => (b.steering, b.path, None),
+            (None, Some((s, p)), d) if d.as_ref().is_none_or(|d| s.len() > d.steering.len()) => {
+                (s, p, Some(format!("{why}: the previous plan's remainder")))
+            }
+            (None, _, Some(Branch { steering, path, levels, .. })) => {
+                let n = levels.len();
+                (steering, path, Some(format!("{why}: the deepest feasible branch ({n} of {} intervals)", self.cfg.np)))
+            }
+            (None, _, None) => {
+                (vec![obs.state.delta], Vec::new(), Some(format!("{why}: no feasible interval, steering held")))
+            }
         };
         if let Some(f) = &failsafe {
             log::info!("t = {:.2} s: {f}", obs.t);
