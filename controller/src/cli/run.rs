@@ -1,6 +1,7 @@
 //! `agv run`: one closed-loop run of a controller on the plant FMU (the constant-speed NLMPC
 //! of Ch. 5 by default).
 
+use super::study;
 use crate::characterize::Limits;
 use crate::control::Controller;
 use crate::control::ControllerKind;
@@ -183,6 +184,9 @@ pub fn run(args: RunArgs) -> Result<u8> {
             intended.name(),
             kind.name()
         );
+    }
+    if kind == ControllerKind::ExhaustiveSearch {
+        return study::run_exhaustive(&args, scenario, &limits);
     }
     let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
     cfg.low_level = args.low_level.or(cfg.scenario.low_level).unwrap_or_default();
