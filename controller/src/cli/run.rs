@@ -113,6 +113,10 @@ pub struct RunArgs {
     /// [m/s] [default: the scenario's start speed].
     #[arg(long)]
     pub u_threshold: Option<f64>,
+    /// Pedal mode: the thesis's PI speed controller alone, without the feed-forward of the
+    /// planned acceleration through the plant's acceleration limits.
+    #[arg(long)]
+    pub no_pedal_feed_forward: bool,
     /// Variable speed: the initial U of every plan, from the previous plan (6.30) or measured.
     #[arg(long, value_enum, default_value_t = variable_speed::InitialSpeed::Plan)]
     pub initial_speed: variable_speed::InitialSpeed,
@@ -190,6 +194,9 @@ pub fn run(args: RunArgs) -> Result<u8> {
     }
     let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
     cfg.low_level = args.low_level.or(cfg.scenario.low_level).unwrap_or_default();
+    if args.no_pedal_feed_forward {
+        cfg.pedal_feed_forward = None;
+    }
     if let Some(t) = args.time_limit {
         cfg.time_limit = checks::time_limit(t, "--time-limit")?;
     }

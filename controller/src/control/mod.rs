@@ -72,6 +72,15 @@ pub struct Commands {
 
 impl Commands {
     /// The commands at `dt` seconds after the step: (steering, reference speed if any).
+    /// The slope of the reference speed over the sample holding `dt` [m/s^2] (the planned
+    /// acceleration), if there is a reference speed.
+    pub fn speed_slope(&self, dt: f64) -> Option<f64> {
+        let v = self.speed.as_deref()?;
+        let k = ((dt / self.sample) + 1e-9).floor().max(0.0) as usize;
+        let (a, b) = (v.get(k)?, v.get(k + 1)?);
+        Some((b - a) / self.sample)
+    }
+
     pub fn at(&self, dt: f64) -> (Option<f64>, Option<f64>) {
         let k = ((dt / self.sample) + 1e-9).floor().max(0.0) as usize;
         let pick = |v: &[f64]| v.get(k.min(v.len().saturating_sub(1))).copied();

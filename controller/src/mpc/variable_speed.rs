@@ -96,6 +96,11 @@ pub struct Settings {
     pub sigma: f64,
     /// Half-width of the terminal box the OCP plans into [m], inside `sigma` (as in Ch. 5).
     pub sigma_plan: f64,
+    /// Weight of the terminal heading term while the target's box is the terminal
+    /// condition ([`VariableSpeedOcp::w_heading_box`]; 0 is the thesis). Default 1, as in
+    /// Ch. 5: without it the plan reaches the box from whatever side is quickest (test case 2
+    /// arrived 95 deg off the target's heading).
+    pub w_heading_box: f64,
     /// LGR points per mesh interval.
     pub degree: usize,
     /// Path length R_LIDAR [m] per mesh interval of a phase (as in Ch. 5).
@@ -147,6 +152,7 @@ impl Settings {
             w_j: 0.01,
             sigma: 5.0,
             sigma_plan: 2.5,
+            w_heading_box: 1.0,
             degree: 5,
             mesh_length: 150.0,
             drag_load_transfer: true,
@@ -382,6 +388,7 @@ impl Formulation for VariableSpeed {
         model.fz_threshold = s.fz_threshold;
         (model.fz_a, model.fz_b) = (s.fz_threshold + 3.0 * s.fz_off, s.fz_off); // (6.34)
         model.u_threshold = s.u_threshold;
+        model.w_heading_box = s.w_heading_box;
         model.lidar_range = (!variant.in_box).then_some((self.r_lidar, s.r_sigma));
         let inf = f64::INFINITY;
         let (dm, ax_lo, ax_hi) = (s.delta_max, -15.0, 15.0);

@@ -275,6 +275,11 @@ pub struct VariableSpeedOcp {
     /// R_LIDAR and R_sigma of (6.32) [m] (Table 6.1: 100, 5); `None` drops (6.32).
     pub lidar_range: Option<(f64, f64)>,
     pub eps: f64,
+    /// Weight of the terminal heading term (psi(T_p) - psi_t)^2 while the box (5.21) is the
+    /// terminal condition and the target has a heading, as [`ConstantSpeedOcp::w_heading_box`]
+    /// (0: the thesis).
+    #[serde(default)]
+    pub w_heading_box: f64,
 }
 
 impl VariableSpeedOcp {
@@ -299,6 +304,7 @@ impl VariableSpeedOcp {
             u_threshold: 29.0,
             lidar_range: if in_range { None } else { Some((100.0, 5.0)) },
             eps: 1e-2,
+            w_heading_box: 0.0,
         }
     }
     /// Bounds of Table 6.1: U in [5, 29] m/s, delta in [-30, 30] deg (6.12)-(6.14); a_x in
@@ -399,7 +405,13 @@ impl OcpModel for VariableSpeedOcp {
     fn mayer<S: Scalar>(&self, _x0: &[S], xf: &[S], tp: S) -> S {
         let time = tp * self.w_t;
         if self.target.in_range {
-            time
+            match self.target.heading {
+                Some(h) if self.w_heading_box > 0.0 => {
+                    let diff = wrapped(xf[2] - h);
+                    time + diff * diff * self.w_heading_box
+                }
+                _ => time,
+            }
         } else {
             distance_heading_cost(&self.target, self.s0, self.eps, self.w_psi, xf[0], xf[1], xf[2]) + time
         }

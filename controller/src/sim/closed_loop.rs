@@ -58,6 +58,41 @@ pub struct RunConfig {
     pub soft_distance: f64,
     /// Heading error at the target that makes the task incomplete [deg].
     pub heading_tolerance_deg: f64,
+    /// Pedal mode: feed the planned acceleration forward into the PI's output through the
+    /// plant's acceleration limits ([`PedalFeedForward`]); `None` is the thesis's PI alone.
+    /// Default on: the PI alone lags a braking reference by 1.5-2 m/s on this plant, so the
+    /// truck runs faster than its plan, turns harder than predicted and lifts a rear wheel
+    /// (Ch. 6 test case 2: 5 of 5 seeds without, docs/results/ch6-results.md).
+    pub pedal_feed_forward: Option<PedalFeedForward>,
+}
+
+/// The inverse pedal map of the feed-forward: at speed U, throttle t gives about
+/// t (a_max(U) + r(U)) - r(U) and brake b about -b (|a_min(U)| - r(U)) - r(U), with a_max and
+/// a_min the full-throttle and full-brake limits of the characterisation (6.17)-(6.18) and
+/// r(U) the resistance (drag and rolling) per unit mass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PedalFeedForward {
+    pub a_max: [f64; 4],
+    pub a_min: [f64; 4],
+}
+
+impl PedalFeedForward {
+    pub fn from_limits(limits: &Limits) -> Self {
+        Self { a_max: limits.acceleration.a_max_coeffs, a_min: limits.acceleration.a_min_coeffs }
+    }
+
+    /// The pedal command in [-1, 1] that gives acceleration `a` [m/s^2] at speed `u` [m/s].
+    pub fn command(&self, a: f64, u: f64) -> f64 {
+        let p = crate::models::VehicleParams::default();
+        let poly = |c: &[f64; 4]| ((c[0] * u + c[1]) * u + c[2]) * u + c[3];
+        let r = (0.5 * p.air_density * p.drag_area * u * u + p.rolling_resistance * p.mass * p.g) / p.mass;
+        let (amax, amin) = (poly(&self.a_max), poly(&self.a_min));
+        if a >= -r {
+            ((a + r) / (amax + r).max(0.1)).clamp(0.0, 1.0)
+        } else {
+            -((-a - r) / (-amin - r).max(0.1)).clamp(0.0, 1.0)
+        }
+    }
 }
 
 impl RunConfig {
@@ -79,6 +114,7 @@ impl RunConfig {
             sigma: 5.0,
             soft_load: limits.steering_limit.min_tire_load,
             heading_tolerance_deg: 10.0,
+            pedal_feed_forward: Some(PedalFeedForward::from_limits(limits)),
         }
     }
 }
@@ -286,14 +322,16 @@ impl LowLevelLoop {
         Self { mode, hold }
     }
 
-    /// (drive torque, throttle, brake) for the reference speed `set` from the outputs `o`.
-    fn inputs(&mut self, set: f64, o: &PlantOutputs, dt: f64) -> (f64, f64, f64) {
+    /// (drive torque, throttle, brake) for the reference speed `set` from the outputs `o`, with
+    /// the pedal command `ff` fed forward (pedal mode).
+    fn inputs(&mut self, set: f64, ff: f64, o: &PlantOutputs, dt: f64) -> (f64, f64, f64) {
         match self.mode {
             // The speed hold with the turn's drag fed forward: the thesis's controller ignored
             // the steering and drifted 0.3 m/s; ours overshot 0.5 m/s at 30 m/s after long
             // turns, enough to lift a wheel at delta_max.
             LowLevel::Torque => (self.hold.update_cornering(set, o.u, o.v, o.yaw_rate, dt), 0.0, 0.0),
             LowLevel::Pedal => {
+                self.hold.feed_forward = ff;
                 let (throttle, brake) = SpeedHold::pedals(self.hold.update(set, o.u, dt));
                 (0.0, throttle, brake)
             }
@@ -371,7 +409,11 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         let (s, u_ref) = commands.at(t - cmd_t0);
         steer = s.unwrap_or(steer);
         let speed_ref = u_ref.unwrap_or(cfg.speed);
-        let (torque, throttle, brake) = low.inputs(speed_ref, &o, cfg.dt);
+        let ff = match (&cfg.pedal_feed_forward, commands.speed_slope(t - cmd_t0)) {
+            (Some(m), Some(a)) => m.command(a, o.u),
+            _ => 0.0,
+        };
+        let (torque, throttle, brake) = low.inputs(speed_ref, ff, &o, cfg.dt);
         let inputs = PlantInputs { steering_angle: steer, drive_torque: torque, throttle, brake };
         let o = *plant.step(&inputs, cfg.dt).with_context(|| format!("plant step at t = {t:.2} s"))?;
         let clearance = geometry::point_clearance(&obstacles, (o.x, o.y));
