@@ -77,3 +77,19 @@ fn a_variable_speed_run_is_deterministic_for_a_seed() {
     }
     assert!(a.plans.iter().any(|p| !p.speed.is_empty()), "the plans carry reference speeds");
 }
+
+/// Sec. 6.3.2: the wall of test case 2 cannot be cleared at a constant 20 m/s (the thesis:
+/// a collision after 11.5 s; on this plant the truck collides or lifts a wheel trying), while
+/// the variable-speed truck slows down, clears it and reaches the target; its horizon T_p
+/// varies from step to step (Fig. 6.12).
+#[test]
+fn test_case_2_constant_speed_fails_and_variable_speed_slows_down_and_succeeds() {
+    let fmu = plant_fmu();
+    let cfg = run_config("ch6-tc2");
+    let cs = closed_loop::run(&fmu, &cfg, &mut constant(&cfg)).unwrap().summary;
+    assert!(matches!(cs.outcome, Outcome::Collision | Outcome::WheelLiftOff), "{cs:?}");
+    let vs = closed_loop::run(&fmu, &cfg, &mut variable(&cfg)).unwrap().summary;
+    assert_eq!(vs.outcome, Outcome::Success, "{vs:?}");
+    assert!(vs.min_speed < 17.0, "slowest {}", vs.min_speed);
+    assert!(vs.max_horizon.unwrap() > vs.min_horizon.unwrap() + 1.0, "T_p varies: {vs:?}");
+}
