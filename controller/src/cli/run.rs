@@ -314,7 +314,6 @@ fn variable_speed_controller(
     for (set, flag) in [
         (args.weights.is_some(), "--weights"),
         (args.horizon_min.is_some(), "--horizon-min"),
-        (args.w_heading_box.is_some(), "--w-heading-box"),
         (args.mpc_tire != crate::models::LateralTire::Pacejka, "--mpc-tire"),
         (args.constant_axle_loads, "--constant-axle-loads"),
     ] {
@@ -326,6 +325,9 @@ fn variable_speed_controller(
     }
     mpc.ocp.set_accel_limits(args.accel_limits, limits);
     mpc.ocp.initial_speed = args.initial_speed;
+    if let Some(w) = args.w_heading_box {
+        mpc.ocp.w_heading_box = checks::non_negative(w, "--w-heading-box", "")?;
+    }
     if let Some(f) = args.fz_threshold {
         mpc.ocp.fz_threshold = checks::non_negative(f, "--fz-threshold", "N")?;
     }
