@@ -38,7 +38,8 @@ pub struct FidelityArgs {
     /// Prediction models to run, comma-separated [default: all five].
     #[arg(long, value_enum, value_delimiter = ',')]
     pub models: Vec<ModelKind>,
-    /// Maps (built-in scenario names or TOML files), comma-separated.
+    /// Maps (built-in scenario names or TOML files), comma-separated; "" for none (the open
+    /// loop and the timing only).
     #[arg(long, value_delimiter = ',', default_value = "map-a,map-b,map-c")]
     pub maps: Vec<String>,
     /// The plant FMU.
@@ -129,8 +130,11 @@ fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// One run's driven path for the map figure: the model, the front-centre points, the outcome.
+type DrivenPath = (ModelKind, Vec<(f64, f64)>, String);
+
 /// The five driven trajectories of one map over its obstacles (Figs. 3.3-3.5).
-fn map_figure(scenario: &Scenario, runs: &[(ModelKind, Vec<(f64, f64)>, String)]) -> String {
+fn map_figure(scenario: &Scenario, runs: &[DrivenPath]) -> String {
     let mut series: Vec<Series> = runs
         .iter()
         .map(|(m, p, outcome)| {
@@ -156,7 +160,8 @@ fn map_figure(scenario: &Scenario, runs: &[(ModelKind, Vec<(f64, f64)>, String)]
 
 fn fidelity(args: FidelityArgs) -> Result<u8> {
     let models = if args.models.is_empty() { ModelKind::ALL.to_vec() } else { args.models.clone() };
-    let maps: Vec<Scenario> = args.maps.iter().map(|m| Scenario::load(m)).collect::<Result<_>>()?;
+    let maps: Vec<Scenario> =
+        args.maps.iter().filter(|m| !m.is_empty()).map(|m| Scenario::load(m)).collect::<Result<_>>()?;
     let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
     let limits = Limits::default_hmmwv();
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;

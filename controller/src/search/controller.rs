@@ -18,6 +18,9 @@ use crate::sim::plant::PlantState;
 use anyhow::Result;
 use std::time::Instant;
 
+/// Steering commands [rad] and the predicted front-centre path [m], one entry per step.
+type Plan = (Vec<f64>, Vec<(f64, f64)>);
+
 /// The controller of Ch. 3.
 pub struct ExhaustiveSearch {
     cfg: SearchConfig,
@@ -26,8 +29,8 @@ pub struct ExhaustiveSearch {
     target: (f64, f64),
     workers: Vec<Box<dyn Rollout>>,
     plant: Option<PlantState>,
-    /// The steering of the last executed plan from its step's time, and that time.
-    previous: Option<(f64, Vec<f64>, Vec<(f64, f64)>)>,
+    /// The last executed plan and its step's time.
+    previous: Option<(f64, Plan)>,
 }
 
 impl ExhaustiveSearch {
@@ -79,8 +82,8 @@ impl ExhaustiveSearch {
     }
 
     /// The steering of the previous plan from time `t` on, if it reaches past `t`.
-    fn previous_from(&self, t: f64) -> Option<(Vec<f64>, Vec<(f64, f64)>)> {
-        let (t0, steer, path) = self.previous.as_ref()?;
+    fn previous_from(&self, t: f64) -> Option<Plan> {
+        let (t0, (steer, path)) = self.previous.as_ref()?;
         let k = ((t - t0) / self.cfg.dt).round() as usize;
         (k + 1 < steer.len()).then(|| (steer[k..].to_vec(), path[k.min(path.len())..].to_vec()))
     }
@@ -151,7 +154,7 @@ impl Controller for ExhaustiveSearch {
         if let Some(f) = &failsafe {
             log::info!("t = {:.2} s: {f}", obs.t);
         }
-        self.previous = Some((obs.t, steering.clone(), path.clone()));
+        self.previous = Some((obs.t, (steering.clone(), path.clone())));
         let solve =
             SolveRecord { t: obs.t, terminal: 0, regions: leaves, status, objective, iterations: nodes, solve_ms };
         let plan =

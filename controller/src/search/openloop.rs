@@ -26,11 +26,11 @@ pub fn sine_steer(t: f64, amplitude: f64, period: f64) -> f64 {
     }
 }
 
-/// Amplitude of the comparison's steering: 4 deg, twice the plant's lift-off limit at
-/// 30 m/s held in a steady turn but short enough not to lift a wheel; it takes the plant's
-/// front slip angles to about 5-6 deg, past the 5 deg where the linear tire parts from the
-/// Magic Formula (Fig. 2.14).
-pub const AMPLITUDE_DEG: f64 = 4.0;
+/// Amplitude of the comparison's steering [deg]: 2 deg, about the plant's steady-state
+/// lift-off limit at 30 m/s (1.95 deg). The thesis's run reached 9 deg of slip; on this
+/// plant a 4 deg sine already lifts the inner wheels and spins the truck, so the
+/// comparison stays in the range the MPC uses.
+pub const AMPLITUDE_DEG: f64 = 2.0;
 /// Its period [s].
 pub const PERIOD: f64 = 4.0;
 /// Length of the comparison [s].
