@@ -50,7 +50,8 @@ impl SearchConfig {
             speed,
             np: 4,
             ns: 5,
-            tp: ((range / speed) / 0.01).floor() * 0.01,
+            // Rounded down to the 0.01 s step (with a hair for 129.6 / 20 = 6.4799...).
+            tp: ((range / speed) / 0.01 + 1e-6).floor() * 0.01,
             te: 0.5,
             dt: 0.01,
             gamma_max: 10f64.to_radians(),
@@ -92,5 +93,34 @@ impl SearchConfig {
         ensure!(self.delta_max > 0.0 && self.delta_max < 0.7, "delta_max = {} rad is out of range", self.delta_max);
         ensure!(self.safety_margin >= 0.0, "l_SM = {} m must not be negative", self.safety_margin);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_map_settings_give_the_horizons_of_b16_and_the_even_pool_of_b14() {
+        let limits = Limits::default_hmmwv();
+        // MAP A/B: Table 3.2's R_LIDAR at 20 m/s; U_0 T_p <= R_LIDAR (B.16) with equality.
+        let a = SearchConfig::new(20.0, 129.6, 3.0, &limits);
+        assert!((a.tp - 6.48).abs() < 1e-9, "{}", a.tp);
+        assert!(20.0 * a.tp <= 129.6 + 1e-9);
+        assert_eq!((a.np, a.ns, a.steps_per_interval()), (4, 5, 162));
+        let d = limits.delta_max(20.0);
+        let pool = a.pool();
+        let expect = [-d, -0.5 * d, 0.0, 0.5 * d, d];
+        assert!(pool.iter().zip(expect).all(|(p, e)| (p - e).abs() < 1e-15), "{pool:?}");
+        assert!(a.validate().is_ok());
+        // MAP C: 323.4 m at 30 m/s gives 10.78 s.
+        let c = SearchConfig::new(30.0, 323.4, 3.0, &limits);
+        assert!((c.tp - 10.78).abs() < 1e-9, "{}", c.tp);
+        assert!(30.0 * c.tp <= 323.4 + 1e-9);
+        // Out-of-range settings are refused with a message, not a panic.
+        let bad = SearchConfig { ns: 1, ..a.clone() };
+        assert!(bad.validate().unwrap_err().to_string().contains("n_s"));
+        let bad = SearchConfig { te: 10.0, ..a };
+        assert!(bad.validate().unwrap_err().to_string().contains("T_e"));
     }
 }

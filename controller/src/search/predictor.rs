@@ -186,3 +186,42 @@ impl Rollout for TwoDofRollout {
         Ok(Predicted { x: self.x[0], y: self.x[1], min_load: None })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_four_2dof_variants_switch_tire_and_loads_and_the_14dof_one_is_the_fmu() {
+        let v: Vec<_> =
+            ModelKind::ALL.iter().map(|m| m.two_dof(20.0, true).map(|x| (x.tire, x.load_transfer))).collect();
+        assert_eq!(
+            v,
+            vec![
+                Some((LateralTire::Linear, false)),
+                Some((LateralTire::Linear, true)),
+                Some((LateralTire::Pacejka, false)),
+                Some((LateralTire::Pacejka, true)),
+                None
+            ]
+        );
+        // Constant loads carry no drag transfer either.
+        assert!(!ModelKind::Linear.two_dof(20.0, true).unwrap().aero_load_transfer);
+        assert!(!ModelKind::MagicFormulaLoadTransfer.two_dof(20.0, false).unwrap().aero_load_transfer);
+    }
+
+    #[test]
+    fn a_2dof_rollout_restores_its_slots_and_turns_left_with_positive_steer() {
+        let mut r = TwoDofRollout::new(ModelKind::MagicFormulaLoadTransfer.two_dof(20.0, true).unwrap());
+        r.begin(&VehicleState { psi: std::f64::consts::FRAC_PI_2, u: 20.0, ..Default::default() }, None).unwrap();
+        r.save(0).unwrap();
+        let a: Vec<Predicted> = (0..200).map(|_| r.step(2f64.to_radians(), 0.01).unwrap()).collect();
+        r.restore(0).unwrap();
+        let b: Vec<Predicted> = (0..200).map(|_| r.step(2f64.to_radians(), 0.01).unwrap()).collect();
+        assert_eq!(a, b);
+        // Heading +y, positive steer: to the left (-x), 2 s at 20 m/s is about 40 m ahead.
+        let end = a.last().unwrap();
+        assert!(end.x < -1.0 && (end.y - 40.0).abs() < 2.0, "{end:?}");
+        assert!(r.restore(3).is_err());
+    }
+}
