@@ -35,6 +35,10 @@ pub struct SearchConfig {
     /// this distance [m]: at U_0 T_p = R_LIDAR (B.16) the straight branch ends on the
     /// sensor's range arc, which the polygon only approximates by chords.
     pub range_slack: f64,
+    /// A branch whose path comes this close to the target [m] costs its least distance to
+    /// it instead of its end point's (B.9): the run ends at the target, whatever the rest
+    /// of the branch does. 5 m, the acceptance box's half-width.
+    pub target_radius: f64,
     /// Worker threads (each with its own predictor); 0: the available parallelism.
     pub threads: usize,
 }
@@ -60,6 +64,7 @@ impl SearchConfig {
             safety_margin,
             min_predicted_load: 0.0,
             range_slack: 0.5,
+            target_radius: 5.0,
             threads: 0,
         }
     }

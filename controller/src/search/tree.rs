@@ -3,7 +3,7 @@
 //! angle at the interval's start by a ramp at gamma_max (B.6); a branch whose predicted
 //! front centre leaves the safe region (B.12) or whose predicted tire load drops below the
 //! limit is cut there; every complete leaf costs J = s_f + w_cf d (B.8, B.9, B.15), s_f
-//! the end point's distance to the target unless the path passes nearer on the way.
+//! the end point's distance to the target unless the path reaches the target on the way.
 //! The subtrees below the first two levels are shared out to the workers.
 
 use super::config::SearchConfig;
@@ -22,7 +22,7 @@ pub struct Branch {
     /// J = s_f + w_cf d (B.8).
     pub cost: f64,
     /// Distance of the branch's end point to the target [m] (B.9); the least distance along
-    /// the branch if that is smaller (a prediction that passes the target).
+    /// the branch if that is within the target radius (a prediction that reaches the target).
     pub s_f: f64,
     /// Steering variation d = sum |delta_i - delta_(i-1)| [deg] (B.15), delta_0 the angle
     /// at the step.
@@ -136,13 +136,12 @@ impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
     /// The branch as it stands.
     fn branch(&self) -> Branch {
         // s_f (B.9) is the end point's distance to the target, or the least distance along
-        // the path when the prediction passes the target before its end (the run ends there).
+        // the path when the prediction reaches the target before its end (the run ends there).
         let (tx, ty) = self.p.target;
-        let s_f = self
-            .path
-            .iter()
-            .map(|&(x, y)| (tx - x).hypot(ty - y))
-            .fold((tx - self.p.start.x).hypot(ty - self.p.start.y), f64::min);
+        let dist = |&(x, y): &(f64, f64)| (tx - x).hypot(ty - y);
+        let end = self.path.last().map(dist).unwrap_or_else(|| dist(&(self.p.start.x, self.p.start.y)));
+        let nearest = self.path.iter().map(dist).fold(f64::INFINITY, f64::min);
+        let s_f = if nearest <= self.p.cfg.target_radius { nearest } else { end };
         let mut prev = self.p.start.delta;
         let mut d = 0.0;
         for &i in &self.levels {
@@ -313,6 +312,7 @@ mod tests {
             safety_margin: 0.0,
             min_predicted_load: 0.0,
             range_slack: 0.0,
+            target_radius: 1.0,
             threads: 1,
         }
     }
