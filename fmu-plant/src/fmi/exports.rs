@@ -700,7 +700,7 @@ unsafe fn get_array(
     get: impl FnOnce(&mut Inst, &mut [f64]) -> fmi2Status,
 ) -> fmi2Status {
     guarded(c, f, |inst| {
-        if let Err(s) = inst.allowed(f, mask) {
+        if let Err(s) = inst.allowed_on(f, Interface::ModelExchange, mask) {
             return s;
         }
         let Some(out) = slice_mut(p, n) else { return inst.null_argument(f, "the value array") };
@@ -759,7 +759,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut fmi2Status) -> fmi2Status {
     const F: &str = "fmi2GetStatus";
     guarded(c, F, |inst| {
-        if let Err(st) = inst.allowed(F, state::GET_STATUS) {
+        if let Err(st) = inst.allowed_on(F, Interface::CoSimulation, state::GET_STATUS) {
             return st;
         }
         if value.is_null() {
@@ -773,7 +773,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut f
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *mut fmi2Real) -> fmi2Status {
     const F: &str = "fmi2GetRealStatus";
     guarded(c, F, |inst| {
-        if let Err(st) = inst.allowed(F, state::GET_STATUS) {
+        if let Err(st) = inst.allowed_on(F, Interface::CoSimulation, state::GET_STATUS) {
             return st;
         }
         let Some(value) = value.as_mut() else { return inst.null_argument(F, "value") };
@@ -785,7 +785,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *m
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, value: *mut fmi2Integer) -> fmi2Status {
     const F: &str = "fmi2GetIntegerStatus";
     guarded(c, F, |inst| {
-        if let Err(st) = inst.allowed(F, state::GET_STATUS) {
+        if let Err(st) = inst.allowed_on(F, Interface::CoSimulation, state::GET_STATUS) {
             return st;
         }
         if value.is_null() {
@@ -799,7 +799,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, value:
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value: *mut fmi2Boolean) -> fmi2Status {
     const F: &str = "fmi2GetBooleanStatus";
     guarded(c, F, |inst| {
-        if let Err(st) = inst.allowed(F, state::GET_STATUS) {
+        if let Err(st) = inst.allowed_on(F, Interface::CoSimulation, state::GET_STATUS) {
             return st;
         }
         let Some(value) = value.as_mut() else { return inst.null_argument(F, "value") };
@@ -816,7 +816,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value:
 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: c_int, value: *mut fmi2String) -> fmi2Status {
     const F: &str = "fmi2GetStringStatus";
     guarded(c, F, |inst| {
-        if let Err(st) = inst.allowed(F, state::GET_STATUS) {
+        if let Err(st) = inst.allowed_on(F, Interface::CoSimulation, state::GET_STATUS) {
             return st;
         }
         if value.is_null() {

@@ -224,6 +224,19 @@ impl<M: CoSimModel> Instance<M> {
         }
     }
 
+    /// As [`allowed`](Self::allowed), for a function of one interface only: the masks hold
+    /// the states both machines share (Instantiated, Terminated, Error), so the interface is
+    /// checked first (an ME getter on a terminated CS instance is an illegal call too).
+    pub fn allowed_on(&mut self, func: &str, interface: Interface, mask: Mask) -> Result<(), fmi2Status> {
+        if self.interface != interface {
+            let now = self.interface;
+            return Err(
+                self.fail(func, format!("illegal call sequence: a {interface:?} function on a {now:?} instance"))
+            );
+        }
+        self.allowed(func, mask)
+    }
+
     /// `Err(fmi2Error)` for a NULL argument.
     pub fn null_argument(&mut self, func: &str, arg: &str) -> fmi2Status {
         self.fail(func, format!("invalid argument {arg} = NULL"))
@@ -504,7 +517,7 @@ impl<M: CoSimModel> Instance<M> {
     /// The common part of `fmi2Get*Status`: the state check, then `fmi2Discard` with a log
     /// line for a kind that has no value of this type.
     fn status_query(&mut self, func: &str, kind: i32) -> Result<(), fmi2Status> {
-        self.allowed(func, state::GET_STATUS)?;
+        self.allowed_on(func, Interface::CoSimulation, state::GET_STATUS)?;
         self.log.call(|| format!("{func}(kind={kind})"));
         Ok(())
     }
