@@ -835,7 +835,7 @@ fn fuzz_fmi_call_sequences() {
     let started = std::time::Instant::now();
     let sequences = std::cell::Cell::new(0u64);
     let tally = std::cell::RefCell::new(&mut total);
-    proptest!(config(300), |(calls in prop::collection::vec((any::<usize>(), call()), 1..60))| {
+    proptest!(config(3000), |(calls in prop::collection::vec((any::<usize>(), call()), 1..60))| {
         let r = catch_unwind(AssertUnwindSafe(|| {
             let mut t = tally.borrow_mut();
             let mut run = Run { m: &m, insts: Vec::new(), blobs: Vec::new(), tally: &mut t };

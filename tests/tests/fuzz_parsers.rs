@@ -317,7 +317,7 @@ fn run_description(bytes: &[u8]) -> bool {
 fn fuzz_model_description() {
     let seeds = [PLANT_XML, SMALL_XML];
     let tally = Tally::new("model description");
-    proptest!(config(300), |(seed in 0..seeds.len(), edits in prop::collection::vec(edit(), 1..6))| {
+    proptest!(config(2000), |(seed in 0..seeds.len(), edits in prop::collection::vec(edit(), 1..6))| {
         let bytes = apply(seeds[seed], &edits);
         let r = catch_unwind(AssertUnwindSafe(|| run_description(&bytes)));
         prop_assert!(r.is_ok(), "panic on {:?}", String::from_utf8_lossy(&bytes));
@@ -343,7 +343,7 @@ fn fuzz_input_csv() {
         "time,steering_angle [deg],throttle,brake,drive_torque\n0,0,1,0,0\n1,2,1,0,0\n1,2,0,1,0\n2,0,0,1,0\n";
     let seeds = [csv_seed(), plant_csv.to_owned()];
     let tally = Tally::new("input CSV");
-    proptest!(config(1000), |(seed in 0..2usize, edits in prop::collection::vec(edit(), 0..6), probes in prop::collection::vec(any::<f64>(), 1..8))| {
+    proptest!(config(5000), |(seed in 0..2usize, edits in prop::collection::vec(edit(), 0..6), probes in prop::collection::vec(any::<f64>(), 1..8))| {
         let bytes = apply(&seeds[seed], &edits);
         let desc = if seed == 0 { &md } else { &plant };
         let r = catch_unwind(AssertUnwindSafe(|| {
@@ -388,7 +388,7 @@ fn fuzz_scenario_toml() {
         .collect();
     assert!(seeds.len() >= 10, "the built-in scenarios are the seeds");
     let tally = Tally::new("scenario TOML");
-    proptest!(config(300), |(seed in 0..seeds.len(), edits in prop::collection::vec(edit(), 1..6))| {
+    proptest!(config(3000), |(seed in 0..seeds.len(), edits in prop::collection::vec(edit(), 1..6))| {
         let bytes = apply(&seeds[seed], &edits);
         let text = String::from_utf8_lossy(&bytes);
         let r = catch_unwind(AssertUnwindSafe(|| {

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# A long fuzzing campaign over the fuzz targets of tests/tests/fuzz_*.rs (the normal
+# `cargo test` runs each with a CI-sized number of cases). Each target runs with
+# FUZZ_CASES cases (sequences for the FMI call fuzzer) and prints its tally and wall time.
+#
+# Usage: scripts/fuzz-long.sh [CASES] [TARGET ...]
+#   CASES   cases per target (default 1000000)
+#   TARGET  file:test, e.g. fuzz_fmi_calls:fuzz_fmi_call_sequences (default: all of them)
+# A failure prints proptest's minimal failing input; keep it as a regression test.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cases="${1:-1000000}"
+shift || true
+targets=("$@")
+if [[ ${#targets[@]} -eq 0 ]]; then
+    targets=(
+        fuzz_fmi_calls:fuzz_fmi_call_sequences
+        fuzz_parsers:fuzz_input_csv
+        fuzz_parsers:fuzz_scenario_toml
+        fuzz_parsers:fuzz_model_description
+        fuzz_archive:fuzz_fmu_archives
+    )
+fi
+
+cd "$root"
+files=()
+for t in "${targets[@]}"; do files+=(--test "${t%%:*}"); done
+nice -n 10 cargo test --release -p agv-tests "${files[@]}" --no-run >&2
+
+status=0
+for t in "${targets[@]}"; do
+    file="${t%%:*}"
+    name="${t#*:}"
+    start=$(date +%s)
+    if FUZZ_CASES="$cases" nice -n 10 cargo test --release -q -p agv-tests --test "$file" "$name" -- --exact --nocapture \
+        2>&1 | grep -E "cases|sequences|minimal failing|panicked|test result"; then
+        :
+    fi
+    rc=${PIPESTATUS[0]}
+    end=$(date +%s)
+    echo "$t: FUZZ_CASES=$cases, exit $rc, $((end - start)) s wall"
+    [[ $rc -eq 0 ]] || status=1
+done
+exit $status
