@@ -28,18 +28,20 @@ files=()
 for t in "${targets[@]}"; do files+=(--test "${t%%:*}"); done
 nice -n 10 cargo test --release -p agv-tests "${files[@]}" --no-run >&2
 
+# The whole output of each target goes to target/fuzz-long/<test>.log; the summary here.
+logs="$root/target/fuzz-long"
+mkdir -p "$logs"
 status=0
 for t in "${targets[@]}"; do
     file="${t%%:*}"
     name="${t#*:}"
     start=$(date +%s)
-    if FUZZ_CASES="$cases" nice -n 10 cargo test --release -q -p agv-tests --test "$file" "$name" -- --exact --nocapture \
-        2>&1 | grep -E "cases|sequences|minimal failing|panicked|test result"; then
-        :
-    fi
-    rc=${PIPESTATUS[0]}
+    rc=0
+    FUZZ_CASES="$cases" nice -n 10 cargo test --release -q -p agv-tests --test "$file" "$name" -- --exact --nocapture \
+        >"$logs/$name.log" 2>&1 || rc=$?
     end=$(date +%s)
-    echo "$t: FUZZ_CASES=$cases, exit $rc, $((end - start)) s wall"
+    grep -E "cases,|sequences,|accepted an|fmi2Fatal|minimal failing|test result" "$logs/$name.log" | sort | uniq -c | head -20
+    echo "$t: FUZZ_CASES=$cases, exit $rc, $((end - start)) s wall (log: $logs/$name.log)"
     [[ $rc -eq 0 ]] || status=1
 done
 exit $status

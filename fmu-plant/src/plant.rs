@@ -28,6 +28,9 @@ use crate::{brake, tire};
 pub const NS: usize = 37;
 /// Number of event indicators (Model Exchange).
 pub const NZ: usize = 16;
+/// The most RK4 substeps one [`Plant::step`] takes (50 000 s of simulated time at the
+/// default 5 ms): a longer step is refused.
+pub const MAX_SUBSTEPS: f64 = 1e7;
 
 /// Names of the continuous states, in state-vector order; the model description declares
 /// each as `state_<name>` with its derivative `der_state_<name>`.
@@ -423,7 +426,15 @@ impl Plant {
         if !(h > 0.0) || !h.is_finite() {
             return Err(format!("step size {h} must be positive and finite"));
         }
-        let n = (h / self.params.integrator_step - 1e-9).ceil().max(1.0) as usize;
+        let substeps = (h / self.params.integrator_step - 1e-9).ceil().max(1.0);
+        // A bound instead of a loop that never ends (a huge step, a zero integrator_step).
+        if !(substeps <= MAX_SUBSTEPS) {
+            return Err(format!(
+                "a step of {h} s needs {substeps:e} substeps of integrator_step = {} s, more than {MAX_SUBSTEPS:e}",
+                self.params.integrator_step
+            ));
+        }
+        let n = substeps as usize;
         let dt = h / n as f64;
         for _ in 0..n {
             let x = self.state;

@@ -195,6 +195,23 @@ fn real() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// Communication steps: ordinary ones, and sizes that must be refused or cost nothing
+/// (long finite steps would only make the campaign slow).
+fn step_size() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => 0.001..0.05f64,
+        1 => prop_oneof![
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(-1.0),
+            Just(0.0),
+            Just(-0.0),
+            Just(1e300),
+            Just(1e-300)
+        ],
+    ]
+}
+
 fn vr() -> impl Strategy<Value = Vr> {
     prop_oneof![
         6 => any::<usize>().prop_map(Vr::Known),
@@ -267,7 +284,7 @@ fn call() -> impl Strategy<Value = Call> {
         1 => (vrs(), prop::collection::vec(prop_oneof![Just(0), Just(1), any::<i32>()], 4)).prop_map(|(vrs, values)| Call::SetBoolean { vrs, values }),
         1 => vrs().prop_map(|vrs| Call::GetString { vrs }),
         1 => (vrs(), any::<bool>()).prop_map(|(vrs, null_strings)| Call::SetString { vrs, null_strings }),
-        6 => (prop::bool::weighted(0.9), real(), prop_oneof![4 => 0.001..0.05f64, 1 => real()]).prop_map(|(at_own_time, t, h)| Call::DoStep { at_own_time, t, h }),
+        6 => (prop::bool::weighted(0.9), real(), step_size()).prop_map(|(at_own_time, t, h)| Call::DoStep { at_own_time, t, h }),
         2 => (0usize..4, prop::bool::weighted(0.05)).prop_map(|(slot, null)| Call::GetState { slot, null }),
         2 => (0usize..4, prop::bool::weighted(0.2)).prop_map(|(slot, from_other)| Call::SetState { slot, from_other }),
         1 => (0usize..4, prop::bool::weighted(0.05)).prop_map(|(slot, null)| Call::FreeState { slot, null }),
@@ -835,13 +852,23 @@ fn fuzz_fmi_call_sequences() {
     let started = std::time::Instant::now();
     let sequences = std::cell::Cell::new(0u64);
     let tally = std::cell::RefCell::new(&mut total);
-    proptest!(config(3000), |(calls in prop::collection::vec((any::<usize>(), call()), 1..60))| {
+    proptest!(config(3000), |(prefix in 0u8..8, calls in prop::collection::vec((any::<usize>(), call()), 1..60))| {
         let r = catch_unwind(AssertUnwindSafe(|| {
             let mut t = tally.borrow_mut();
             let mut run = Run { m: &m, insts: Vec::new(), blobs: Vec::new(), tally: &mut t };
-            // Start with an instance of each interface most of the time.
+            // Start with an instance of each interface, often initialised (so that random
+            // calls also reach stepping, event and continuous-time mode).
             run.step(0, &Call::Instantiate { kind: 1, guid: 0, null_name: false, no_logger: false });
             run.step(0, &Call::Instantiate { kind: 0, guid: 0, null_name: false, no_logger: false });
+            let init = [Call::Setup { tol: None, start: 0.0, stop: None }, Call::EnterInit, Call::ExitInit];
+            for (bit, k) in [(1u8, 0usize), (2, 1)] {
+                if prefix & bit != 0 {
+                    init.iter().for_each(|c| run.step(k, c));
+                }
+            }
+            if prefix & 4 != 0 {
+                run.step(1, &Call::EnterContinuousTime);
+            }
             for (k, c) in &calls {
                 run.step(*k, c);
             }
@@ -901,4 +928,34 @@ fn regressions_interface_functions_on_the_other_interface() {
     }
     run.step(0, &Call::Free);
     assert_eq!(run.tally.illegal, 7, "{:?}", run.tally);
+}
+
+/// Found by the long campaign: a Model Exchange instance in continuous-time mode accepted
+/// `fmi2SetInteger` with no values (the function is not allowed there at all). Found while
+/// choosing the campaign's step sizes: a step of 1e300 s asked for usize::MAX substeps, a
+/// loop without end. Both are refused now.
+#[test]
+fn regressions_discrete_set_in_continuous_time_and_a_huge_step() {
+    let m = model();
+    let mut tally = Tally::default();
+    let mut run = Run { m: &m, insts: Vec::new(), blobs: Vec::new(), tally: &mut tally };
+    run.step(0, &Call::Instantiate { kind: 0, guid: 0, null_name: false, no_logger: false });
+    for c in [Call::EnterInit, Call::ExitInit, Call::EnterContinuousTime] {
+        run.step(0, &c);
+    }
+    assert_eq!(run.insts[0].s, S::ContinuousTime);
+    run.step(0, &Call::SetInteger { vrs: vec![], values: vec![0] });
+    run.step(0, &Call::Free);
+    run.step(0, &Call::Instantiate { kind: 1, guid: 0, null_name: false, no_logger: false });
+    for c in [Call::EnterInit, Call::ExitInit] {
+        run.step(0, &c);
+    }
+    let started = std::time::Instant::now();
+    let c = run.insts[0].c;
+    // SAFETY: a live, initialised CS instance.
+    let st = unsafe { fmi::fmi2DoStep(c, 0.0, 1e300, fmi2False) };
+    assert_eq!(st, fmi2Error, "a step of 1e300 s is refused");
+    assert!(started.elapsed().as_secs_f64() < 1.0, "and at once");
+    run.step(0, &Call::Free);
+    assert_eq!(run.tally.illegal, 1, "{:?}", run.tally);
 }

@@ -281,12 +281,13 @@ unsafe fn get_direct<T: FmiValue>(c: fmi2Component, f: &str, vr: *const u32, nvr
 unsafe fn set_direct<T: FmiValue>(
     c: fmi2Component,
     f: &str,
+    mask: state::Mask,
     vr: *const u32,
     nvr: usize,
     value: *const T,
 ) -> fmi2Status {
     guarded(c, f, |inst| {
-        if let Err(s) = inst.allowed(f, state::SET_VALUES) {
+        if let Err(s) = inst.allowed(f, mask) {
             return s;
         }
         let Some(vrs) = slice(vr, nvr) else { return inst.null_argument(f, "vr[]") };
@@ -367,7 +368,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_direct(c, "fmi2SetReal", vr, nvr, value)
+    set_direct(c, "fmi2SetReal", state::SET_VALUES, vr, nvr, value)
 }
 
 #[no_mangle]
@@ -377,7 +378,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    set_direct(c, "fmi2SetInteger", vr, nvr, value)
+    set_direct(c, "fmi2SetInteger", state::SET_DISCRETE_VALUES, vr, nvr, value)
 }
 
 #[no_mangle]
@@ -389,7 +390,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> fmi2Status {
     const F: &str = "fmi2SetBoolean";
     guarded(c, F, |inst| {
-        if let Err(s) = inst.allowed(F, state::SET_VALUES) {
+        if let Err(s) = inst.allowed(F, state::SET_DISCRETE_VALUES) {
             return s;
         }
         let Some(vrs) = slice(vr, nvr) else { return inst.null_argument(F, "vr[]") };
@@ -408,14 +409,14 @@ pub unsafe extern "C" fn fmi2SetString(
 ) -> fmi2Status {
     const F: &str = "fmi2SetString";
     guarded(c, F, |inst| {
-        if let Err(s) = inst.allowed(F, state::SET_VALUES) {
+        if let Err(s) = inst.allowed(F, state::SET_DISCRETE_VALUES) {
             return s;
         }
         let Some(vrs) = slice(vr, nvr) else { return inst.null_argument(F, "vr[]") };
         if slice(value, nvr).is_none() {
             return inst.null_argument(F, "value[]");
         }
-        inst.strings(F, state::SET_VALUES, vrs)
+        inst.strings(F, state::SET_DISCRETE_VALUES, vrs)
     })
 }
 

@@ -142,6 +142,9 @@ pub const GET_VALUES: Mask = Mask::of(&[
     ContinuousTimeMode,
 ]);
 pub const SET_VALUES: Mask = Mask::of(&[Instantiated, InitializationMode, StepComplete, EventMode, ContinuousTimeMode]);
+/// `fmi2SetInteger/Boolean/String`: not in continuous-time mode, where only continuous
+/// (Real) inputs may change (section 3.2.3), whatever the number of values.
+pub const SET_DISCRETE_VALUES: Mask = Mask::of(&[Instantiated, InitializationMode, StepComplete, EventMode]);
 pub const FMU_STATE: Mask = ANY_BUT_FATAL;
 pub const DIRECTIONAL_DERIVATIVE: Mask = GET_VALUES;
 pub const SET_REAL_INPUT_DERIVATIVES: Mask = Mask::of(&[Instantiated, InitializationMode, StepComplete]);
