@@ -1128,6 +1128,25 @@ impl<'a> Parser<'a> {
             v.min = v.min.or(t.min);
             v.max = v.max.or(t.max);
         }
+        // After the declared types: the bounds a variable ends up with must make sense
+        // (a type's own min > max, or NaN bounds, reach the variable here).
+        for v in &variables {
+            let nan = [v.min, v.max, v.nominal].into_iter().flatten().any(f64::is_nan);
+            let crossed = matches!((v.min, v.max), (Some(lo), Some(hi)) if lo > hi);
+            if nan || crossed {
+                return Err(DescriptionError::Invalid {
+                    message: format!(
+                        "variable {:?} has min {:?}, max {:?}, nominal {:?} (with its declaredType's): {}",
+                        v.name,
+                        v.min,
+                        v.max,
+                        v.nominal,
+                        if nan { "NaN is not a bound" } else { "min > max" }
+                    ),
+                    pos: v.pos,
+                });
+            }
+        }
         let mut structure_outputs = Vec::with_capacity(self.outputs.len());
         for (index, pos) in self.outputs {
             if index >= variables.len() {
@@ -1507,6 +1526,22 @@ pub(crate) mod tests {
         assert!(!md.capabilities(Interface::ModelExchange).can_get_and_set_fmu_state);
         let e = err(&FIXTURE.replace("<UnitDefinitions>", "<ModelExchange/>\n  <UnitDefinitions>"));
         assert!(e.contains("<ModelExchange>") && e.contains("modelIdentifier"), "{e}");
+    }
+
+    #[test]
+    fn bounds_that_make_no_sense_are_refused_after_the_declared_types() {
+        // Found by the long fuzzing campaign: a SimpleType's min > max reached its variables.
+        let e = err(&FIXTURE.replace(r#"min="-1" max="1""#, r#"min="2" max="1""#));
+        assert!(e.contains("\"steering_angle\"") && e.contains("min > max"), "{e}");
+        for bad in ["NaN", "nan"] {
+            let e = err(&FIXTURE.replace(r#"min="-1" max="1""#, &format!(r#"min="{bad}" max="1""#)));
+            assert!(e.contains("NaN is not a bound"), "{e}");
+        }
+        let e = err(&FIXTURE.replace(r#"nominal="1000""#, r#"nominal="NaN""#));
+        assert!(e.contains("NaN is not a bound") && e.contains("\"M_s\""), "{e}");
+        // Infinite bounds (xs:double's INF) are bounds.
+        let md = ModelDescription::parse(&FIXTURE.replace(r#"min="-1" max="1""#, r#"min="-INF" max="INF""#)).unwrap();
+        assert_eq!(md.variable("steering_angle").unwrap().max, Some(f64::INFINITY));
     }
 
     #[test]
