@@ -258,21 +258,7 @@ fn constant_speed_controller(
         }
         (mpc.ocp.w_psi, mpc.ocp.w_cf, mpc.ocp.w_delta, mpc.ocp.w_dt) = (v[0], v[1], v[2], v[3]);
     }
-    if let Some(b) = args.solve_budget {
-        let b = checks::solve_budget(b, "--solve-budget")?;
-        mpc.driver.nlp.sqp.time_limit = b;
-        mpc.driver.nlp.ipm.time_limit = b;
-    }
-    mpc.driver.nlp.solver = args.nlp_solver;
-    if let Some(b) = args.ipm_barrier {
-        mpc.driver.nlp.ipm.mu_strategy = b;
-    }
-    if let Some(v) = args.least_violation_max {
-        mpc.driver.least_violation_max = checks::non_negative(v, "--least-violation-max", "m")?;
-    }
-    if let Some(m) = &args.fallback_margins {
-        mpc.driver.reduced_margins = parse_margins(m)?;
-    }
+    driver_flags(args, &mut mpc.driver)?;
     if let Some(b) = args.target_box {
         mpc.ocp.sigma_plan = checks::target_box(b, mpc.ocp.sigma, "--target-box")?;
     }
@@ -282,7 +268,6 @@ fn constant_speed_controller(
     if let Some(w) = args.w_heading_box {
         mpc.ocp.w_heading_box = checks::non_negative(w, "--w-heading-box", "")?;
     }
-    mpc.driver.dump_ocp = args.dump_ocp.clone();
     for (set, flag) in [
         (args.u_threshold.is_some(), "--u-threshold"),
         (args.fz_threshold.is_some(), "--fz-threshold"),
@@ -338,26 +323,11 @@ fn variable_speed_controller(
         let t = checks::execution(t, mpc.ocp.horizon_max, "--execution")?;
         mpc.driver.execution = (t / 0.01).round() * 0.01;
     }
-    if let Some(b) = args.solve_budget {
-        let b = checks::solve_budget(b, "--solve-budget")?;
-        mpc.driver.nlp.sqp.time_limit = b;
-        mpc.driver.nlp.ipm.time_limit = b;
-    }
-    mpc.driver.nlp.solver = args.nlp_solver;
-    if let Some(b) = args.ipm_barrier {
-        mpc.driver.nlp.ipm.mu_strategy = b;
-    }
-    if let Some(v) = args.least_violation_max {
-        mpc.driver.least_violation_max = checks::non_negative(v, "--least-violation-max", "m")?;
-    }
-    if let Some(m) = &args.fallback_margins {
-        mpc.driver.reduced_margins = parse_margins(m)?;
-    }
+    driver_flags(args, &mut mpc.driver)?;
     if let Some(b) = args.target_box {
         mpc.ocp.sigma_plan = checks::target_box(b, mpc.ocp.sigma, "--target-box")?;
     }
     mpc.ocp.drag_load_transfer = !args.no_drag_load_transfer;
-    mpc.driver.dump_ocp = args.dump_ocp.clone();
     mpc.validate()?;
     log::info!(
         "running {} with the variable-speed NLMPC from {} m/s, U_threshold {} m/s, R_LIDAR {} m, T_p in [{:.2}, {:.2}] s, T_e {:.2} s",
@@ -370,6 +340,28 @@ fn variable_speed_controller(
         mpc.driver.execution
     );
     Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
+}
+
+/// The driver's flags, common to the NLMPCs: the solve budget, the NLP solver and its barrier
+/// update, the fall-backs and the OCP dump.
+fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()> {
+    if let Some(b) = args.solve_budget {
+        let b = checks::solve_budget(b, "--solve-budget")?;
+        d.nlp.sqp.time_limit = b;
+        d.nlp.ipm.time_limit = b;
+    }
+    d.nlp.solver = args.nlp_solver;
+    if let Some(b) = args.ipm_barrier {
+        d.nlp.ipm.mu_strategy = b;
+    }
+    if let Some(v) = args.least_violation_max {
+        d.least_violation_max = checks::non_negative(v, "--least-violation-max", "m")?;
+    }
+    if let Some(m) = &args.fallback_margins {
+        d.reduced_margins = parse_margins(m)?;
+    }
+    d.dump_ocp = args.dump_ocp.clone();
+    Ok(())
 }
 
 /// `--fallback-margins M1,M2,...` [m]; "" is none.

@@ -32,9 +32,7 @@ impl SpeedHold {
         let p = VehicleParams::default();
         // Resistance at the set speed: drag 0.5 rho C_d A U^2 and rolling resistance
         // f_r M_t g, times the tire radius R_t.
-        let resistance = (0.5 * p.air_density * p.drag_area * set_speed * set_speed
-            + p.rolling_resistance * p.mass * p.g)
-            * p.tire_radius;
+        let resistance = p.resistance(set_speed) * p.tire_radius;
         Self {
             kp: 3000.0,
             ki: 750.0,

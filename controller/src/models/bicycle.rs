@@ -4,10 +4,12 @@
 use super::{c, LateralTire, Scalar, VehicleParams};
 use serde::{Deserialize, Serialize};
 
-/// Lateral axle forces and the longitudinal load transfer term shared by both models.
+/// Lateral axle forces and the axle loads they were computed at, shared by both models.
 struct AxleForces<S> {
     fyf: S,
     fyr: S,
+    fzf: S,
+    fzr: S,
 }
 
 #[allow(clippy::too_many_arguments)] // the model switches and the four states the forces depend on
@@ -35,7 +37,7 @@ fn axle_forces<S: Scalar>(
         fzf -= dfz;
         fzr += dfz;
     }
-    AxleForces { fyf: tire.axle_force(&p.tire, fzf, alpha_f), fyr: tire.axle_force(&p.tire, fzr, alpha_r) }
+    AxleForces { fyf: tire.axle_force(&p.tire, fzf, alpha_f), fyr: tire.axle_force(&p.tire, fzr, alpha_r), fzf, fzr }
 }
 
 /// Two-DoF constant-speed model, eq. (5.9): state [x, y, psi, V, omega_z, delta_f],
@@ -188,14 +190,13 @@ impl VariableSpeed3Dof {
         if !self.combined_slip {
             return f;
         }
-        // The axle loads of the tire forces, (2.47)-(2.48) with the drag's transfer as above.
-        let mut dfz = (ax - v * r) * p.k_zx;
-        if self.aero_load_transfer {
-            dfz += p.aero_transfer(uu);
-        }
+        // At the axle loads the tire forces were computed at.
         let fx = ax * (0.5 * p.mass);
-        let (fzf, fzr) = (-dfz + p.fz_f0(), dfz + p.fz_r0());
-        AxleForces { fyf: f.fyf * ellipse_factor(&p.tire, fzf, fx), fyr: f.fyr * ellipse_factor(&p.tire, fzr, fx) }
+        AxleForces {
+            fyf: f.fyf * ellipse_factor(&p.tire, f.fzf, fx),
+            fyr: f.fyr * ellipse_factor(&p.tire, f.fzr, fx),
+            ..f
+        }
     }
 
     fn dynamics_from<S: Scalar>(&self, x: &[S], u: &[S], f: &AxleForces<S>, dx: &mut [S]) {

@@ -99,6 +99,11 @@ impl VehicleParams {
     pub fn aero_transfer<S: crate::models::Scalar>(&self, u: S) -> S {
         u * u * (0.5 * self.air_density * self.drag_area * self.h_cg / self.wheelbase())
     }
+    /// Resistance at speed `u` [N]: the drag 0.5 rho C_d A U^2 and the rolling resistance
+    /// f_r M_t g.
+    pub fn resistance(&self, u: f64) -> f64 {
+        0.5 * self.air_density * self.drag_area * u * u + self.rolling_resistance * self.mass * self.g
+    }
     /// Wheelbase L_f + L_r [m].
     pub fn wheelbase(&self) -> f64 {
         self.lf + self.lr

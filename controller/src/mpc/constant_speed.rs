@@ -6,9 +6,10 @@
 //! T_p,max = R_LIDAR / U_0 (5.27) and T_e = T_p,max / 15 (Table 5.2).
 
 use super::driver::{DriverSettings, Nlmpc};
-use super::formulation::{sequences_with_target, target_region, Formulation, Job, PlanOutputs, StepContext};
+use super::formulation::{
+    phase_rows, sequences_with_target, target_region, Formulation, Job, PlanOutputs, StepContext,
+};
 use crate::characterize::Limits;
-use crate::nlp::{IpmSettings, MuStrategy, NlpSettings, NlpSolverKind, SqpSettings};
 use crate::ocp::formulations::{vertex_mean, ConstantSpeedOcp, Target};
 use crate::ocp::{Guess, Ocp, Phase, Plan};
 use crate::perception::{PerceptionParams, Pose, Region, RegionGraph, SafeRegion, TerminalMode};
@@ -131,28 +132,9 @@ impl Default for Config {
 
 impl Config {
     /// Table 5.1/5.2 settings at speed `u0` with LIDAR range `r_lidar`, the steering limit
-    /// from `limits`. The driver's NLP settings: the MPC tolerances (1e-4 stationarity, 1e-6
-    /// feasibility), at most 100 iterations and 1 s per solve (an over-budget solve falls
-    /// back to the previous plan); the SQP by default. The interior point uses IPOPT's
-    /// adaptive barrier update (every OCP starts cold from its guess): over LIDAR seeds 1-5 of
-    /// the Ch. 5 cases it gave 63 of the 65 thesis outcomes against the monotone update's 60
-    /// (docs/results/ch5-results.md).
+    /// from `limits`; the driver's NLP settings are [`super::driver::mpc_nlp_settings`].
     pub fn thesis(u0: f64, r_lidar: f64, limits: &Limits) -> Self {
-        let nlp = NlpSettings {
-            solver: NlpSolverKind::Sqp,
-            sqp: SqpSettings { time_limit: 1.0, max_iter: 100, ..SqpSettings::mpc() },
-            ipm: IpmSettings {
-                time_limit: 1.0,
-                max_iter: 100,
-                mu_strategy: MuStrategy::Adaptive,
-                // Without the restoration phase: in closed loop (Ch. 5, test cases 1-3) it
-                // changed no outcome, and the OCPs it restored were mostly out of reach and
-                // ran on to the iteration limit instead of ending `Infeasible` quickly: 0.5-13 %
-                // more interior-point iterations per run (docs/results/ocp-solvers.md).
-                restoration: false,
-                ..IpmSettings::mpc()
-            },
-        };
+        let nlp = super::driver::mpc_nlp_settings();
         let mut c = Self {
             ocp: Settings::thesis(u0, r_lidar, limits),
             driver: DriverSettings { nlp, ..DriverSettings::default() },
@@ -317,15 +299,7 @@ impl Formulation for ConstantSpeed {
         let intervals = (s.speed * s.horizon_max / s.mesh_length).ceil().clamp(1.0, 16.0) as usize;
         let mut phases = Vec::with_capacity(n);
         for (k, region) in seq.iter().enumerate() {
-            let mut rows = Vec::with_capacity(3 * region.halfplanes.len());
-            for h in &region.halfplanes {
-                // The vehicle starts on the boundary of its start region (the LIDAR is a
-                // vertex of the scan polygon): relax a start-region row it violates by the
-                // violation plus 1 cm, so the initial node is feasible.
-                let viol = h.a * st.x + h.b * st.y - h.c;
-                let c = if k == 0 && viol > -0.01 { h.c + viol.max(0.0) + 0.01 } else { h.c };
-                rows.extend([h.a, h.b, c]);
-            }
+            let rows = phase_rows(region, st, k == 0);
             phases.push(
                 Phase::new(6, 1, s.degree)
                     .mesh(intervals, s.degree)

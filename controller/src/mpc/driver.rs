@@ -76,6 +76,31 @@ impl Default for DriverSettings {
     }
 }
 
+/// The NLP settings of the MPC's OCPs, for every formulation: the MPC tolerances (1e-4
+/// stationarity, 1e-6 feasibility), at most 100 iterations and 1 s per solve (an over-budget
+/// solve falls back to the previous plan); the SQP by default. The interior point uses
+/// IPOPT's adaptive barrier update (every OCP starts cold from its guess): over LIDAR seeds
+/// 1-5 of the Ch. 5 cases it gave 63 of the 65 thesis outcomes against the monotone update's
+/// 60 (docs/results/ch5-results.md).
+pub fn mpc_nlp_settings() -> NlpSettings {
+    use crate::nlp::{IpmSettings, MuStrategy, NlpSolverKind, SqpSettings};
+    NlpSettings {
+        solver: NlpSolverKind::Sqp,
+        sqp: SqpSettings { time_limit: 1.0, max_iter: 100, ..SqpSettings::mpc() },
+        ipm: IpmSettings {
+            time_limit: 1.0,
+            max_iter: 100,
+            mu_strategy: MuStrategy::Adaptive,
+            // Without the restoration phase: in closed loop (Ch. 5, test cases 1-3) it
+            // changed no outcome, and the OCPs it restored were mostly out of reach and ran on
+            // to the iteration limit instead of ending `Infeasible` quickly: 0.5-13 % more
+            // interior-point iterations per run (docs/results/ocp-solvers.md).
+            restoration: false,
+            ..IpmSettings::mpc()
+        },
+    }
+}
+
 /// The result of one OCP.
 struct Solved {
     record: SolveRecord,

@@ -107,3 +107,17 @@ pub fn sequences_with_target(
     }
     sequences
 }
+
+/// The half-plane rows (4.2) of `region` as a phase's parameters [A_1, B_1, C_1, ...]. The
+/// vehicle starts on the boundary of its start region (the LIDAR is a vertex of the scan
+/// polygon): in the start region (`start`) a row the state `st` violates is relaxed by the
+/// violation plus 1 cm, so the initial node is feasible.
+pub fn phase_rows(region: &Region, st: &VehicleState, start: bool) -> Vec<f64> {
+    let mut rows = Vec::with_capacity(3 * region.halfplanes.len());
+    for h in &region.halfplanes {
+        let viol = h.a * st.x + h.b * st.y - h.c;
+        let c = if start && viol > -0.01 { h.c + viol.max(0.0) + 0.01 } else { h.c };
+        rows.extend([h.a, h.b, c]);
+    }
+    rows
+}

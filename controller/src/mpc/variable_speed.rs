@@ -11,10 +11,11 @@
 //! the plant's PI speed controller (Fig. 6.8).
 
 use super::driver::{DriverSettings, Nlmpc};
-use super::formulation::{sequences_with_target, target_region, Formulation, Job, PlanOutputs, StepContext};
+use super::formulation::{
+    phase_rows, sequences_with_target, target_region, Formulation, Job, PlanOutputs, StepContext,
+};
 use crate::characterize::Limits;
 use crate::models::VariableSpeed3Dof;
-use crate::nlp::{IpmSettings, MuStrategy, NlpSettings, NlpSolverKind, SqpSettings};
 use crate::ocp::formulations::{vertex_mean, Target, VariableSpeedOcp};
 use crate::ocp::{Guess, Ocp, Phase, Plan};
 use crate::perception::{EdgeKind, PerceptionParams, Pose, Region, RegionGraph, SafeRegion, TerminalMode};
@@ -203,21 +204,10 @@ pub struct Config {
 }
 
 impl Config {
-    /// Table 6.1 and Sec. 6.3: T_e = 0.5 s, commands every 0.05 s; the NLP settings of the
-    /// constant-speed MPC (1e-4 stationarity, 1e-6 feasibility, 100 iterations, 1 s budget,
-    /// the SQP).
+    /// Table 6.1 and Sec. 6.3: T_e = 0.5 s, commands every 0.05 s; the NLP settings of
+    /// [`super::driver::mpc_nlp_settings`].
     pub fn thesis(r_lidar: f64, u_threshold: f64, limits: &Limits) -> Self {
-        let nlp = NlpSettings {
-            solver: NlpSolverKind::Sqp,
-            sqp: SqpSettings { time_limit: 1.0, max_iter: 100, ..SqpSettings::mpc() },
-            ipm: IpmSettings {
-                time_limit: 1.0,
-                max_iter: 100,
-                mu_strategy: MuStrategy::Adaptive,
-                restoration: false,
-                ..IpmSettings::mpc()
-            },
-        };
+        let nlp = super::driver::mpc_nlp_settings();
         Self {
             ocp: Settings::thesis(r_lidar, u_threshold, limits),
             driver: DriverSettings { execution: 0.5, sample: 0.05, nlp, ..DriverSettings::default() },
@@ -407,14 +397,7 @@ impl Formulation for VariableSpeed {
         let first_floor = s.fz_threshold.min(l0.rl.min(l0.rr) - 100.0);
         let mut phases = Vec::with_capacity(seq.len());
         for (k, region) in seq.iter().enumerate() {
-            let mut rows = Vec::with_capacity(3 * region.halfplanes.len());
-            for h in &region.halfplanes {
-                // As in Ch. 5: a start-region row the start violates (the LIDAR is a vertex of
-                // the scan polygon) is relaxed by the violation plus 1 cm.
-                let viol = h.a * st.x + h.b * st.y - h.c;
-                let c = if k == 0 && viol > -0.01 { h.c + viol.max(0.0) + 0.01 } else { h.c };
-                rows.extend([h.a, h.b, c]);
-            }
+            let rows = phase_rows(region, st, k == 0);
             phases.push(
                 Phase::new(8, 2, s.degree)
                     .mesh(intervals, s.degree)

@@ -72,21 +72,27 @@ pub struct RunConfig {
 /// r(U) the resistance (drag and rolling) per unit mass.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PedalFeedForward {
-    pub a_max: [f64; 4],
-    pub a_min: [f64; 4],
+    /// The truck's parameters with the characterisation's acceleration limits.
+    vehicle: crate::models::VehicleParams,
 }
 
 impl PedalFeedForward {
     pub fn from_limits(limits: &Limits) -> Self {
-        Self { a_max: limits.acceleration.a_max_coeffs, a_min: limits.acceleration.a_min_coeffs }
+        let a = &limits.acceleration;
+        Self {
+            vehicle: crate::models::VehicleParams {
+                ax_max_poly: a.a_max_coeffs,
+                ax_min_poly: a.a_min_coeffs,
+                ..Default::default()
+            },
+        }
     }
 
     /// The pedal command in [-1, 1] that gives acceleration `a` [m/s^2] at speed `u` [m/s].
     pub fn command(&self, a: f64, u: f64) -> f64 {
-        let p = crate::models::VehicleParams::default();
-        let poly = |c: &[f64; 4]| ((c[0] * u + c[1]) * u + c[2]) * u + c[3];
-        let r = (0.5 * p.air_density * p.drag_area * u * u + p.rolling_resistance * p.mass * p.g) / p.mass;
-        let (amax, amin) = (poly(&self.a_max), poly(&self.a_min));
+        let p = &self.vehicle;
+        let r = p.resistance(u) / p.mass;
+        let (amax, amin) = (p.ax_max(u), p.ax_min(u));
         if a >= -r {
             ((a + r) / (amax + r).max(0.1)).clamp(0.0, 1.0)
         } else {
@@ -339,21 +345,18 @@ impl LowLevelLoop {
     }
 }
 
-/// The lowest predicted rear wheel load over the part of each plan that was executed (from
-/// its step to the next, or to the run's end `t_end`), assuming the plans' 0.05 s command
-/// sample; `None` when no plan predicts loads.
-fn executed_prediction_min(plans: &[StepPlan], t_end: f64) -> Option<f64> {
+/// The predicted rear wheel loads (left, right) [N] of the part of each plan that was
+/// executed (from its step to the next, or to the run's end `t_end`), with their times [s],
+/// assuming the plans' 0.05 s command sample.
+pub fn executed_rear_loads(plans: &[StepPlan], t_end: f64) -> Vec<(f64, [f64; 2])> {
     const SAMPLE: f64 = 0.05;
-    let mut min: Option<f64> = None;
+    let mut out = Vec::new();
     for (k, p) in plans.iter().enumerate() {
         let until = plans.get(k + 1).map_or(t_end, |q| q.t);
         let n = (((until - p.t) / SAMPLE).ceil() as usize + 1).min(p.rear_loads.len());
-        for l in &p.rear_loads[..n] {
-            let v = l[0].min(l[1]);
-            min = Some(min.map_or(v, |m: f64| m.min(v)));
-        }
+        out.extend(p.rear_loads[..n].iter().enumerate().map(|(i, l)| (p.t + SAMPLE * i as f64, *l)));
     }
-    min
+    out
 }
 
 /// Run `controller` in closed loop with the plant `fmu`.
@@ -462,7 +465,10 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         average_speed: samples.iter().map(|s| s.out.u).sum::<f64>() / samples.len().max(1) as f64,
         min_tire_load: min_load,
         min_rear_tire_load: samples.iter().flat_map(|s| [s.out.fz[2], s.out.fz[3]]).fold(f64::INFINITY, f64::min),
-        min_predicted_rear_load: executed_prediction_min(&plans, sim_time),
+        min_predicted_rear_load: executed_rear_loads(&plans, sim_time)
+            .iter()
+            .map(|(_, l)| l[0].min(l[1]))
+            .reduce(f64::min),
         max_speed: samples.iter().map(|s| s.out.u).fold(f64::NEG_INFINITY, f64::max),
         min_speed: samples.iter().map(|s| s.out.u).fold(f64::INFINITY, f64::min),
         min_horizon: plans.iter().filter(|p| p.failsafe.is_none()).map(|p| p.horizon).reduce(f64::min),

@@ -132,20 +132,9 @@ fn pedal_panels(res: &RunResult, (t0, t1): (f64, f64)) -> Vec<Panel> {
         ],
         ..Default::default()
     };
-    // Predicted rear loads over each plan's executed part (0.05 s command sample).
-    let (mut pt, mut prl, mut prr) = (Vec::new(), Vec::new(), Vec::new());
-    for (k, p) in res.plans.iter().enumerate() {
-        let until = res.plans.get(k + 1).map_or(t1, |q| q.t);
-        for (i, l) in p.rear_loads.iter().enumerate() {
-            let ti = p.t + 0.05 * i as f64;
-            if ti > until {
-                break;
-            }
-            pt.push(ti);
-            prl.push(l[0]);
-            prr.push(l[1]);
-        }
-    }
+    let predicted = super::closed_loop::executed_rear_loads(&res.plans, t1);
+    let pt: Vec<f64> = predicted.iter().map(|(t, _)| *t).collect();
+    let (prl, prr) = (predicted.iter().map(|(_, l)| l[0]).collect(), predicted.iter().map(|(_, l)| l[1]).collect());
     let mut loads = vec![
         Series::new("Fz_rl plant", t.clone(), col(&|s| s.out.fz[2])),
         Series::new("Fz_rr plant", t.clone(), col(&|s| s.out.fz[3])),
