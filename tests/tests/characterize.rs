@@ -52,6 +52,8 @@ fn committed_limits_equal_a_fresh_characterisation() {
     };
     close(&committed.steering_limit.speeds, &fresh.steering_limit.speeds, "speeds");
     close(&committed.steering_limit.delta_max_deg, &fresh.steering_limit.delta_max_deg, "delta_max");
+    let pedal = |l: &Limits| l.steering_limit.pedal_delta_max_deg.clone().expect("a pedal-mode steering limit");
+    close(&pedal(committed), &pedal(fresh), "delta_max in pedal mode");
     close(&committed.acceleration.a_max_coeffs, &fresh.acceleration.a_max_coeffs, "a_max");
     close(&committed.acceleration.a_min_coeffs, &fresh.acceleration.a_min_coeffs, "a_min");
     close(&[committed.acceleration.top_speed], &[fresh.acceleration.top_speed], "top speed");
@@ -67,6 +69,22 @@ fn committed_limits_equal_a_fresh_characterisation() {
     close(&lt(&committed), &lt(fresh), "load transfer");
     close(&committed.prediction.t_min, &fresh.prediction.t_min, "t_min");
     assert!(ch.checks.iter().all(|c| c.inside), "{}", characterize::checks_markdown(&ch.checks));
+}
+
+/// The pedal-mode steering limit: the PI speed controller into the powertrain holds the speed
+/// in the turn less tightly than the wheel-torque hold, so the truck lifts a wheel at a smaller
+/// angle at every speed; a pedal-mode run takes that table, a torque-mode run the other.
+#[test]
+fn the_pedal_mode_steering_limit_is_below_the_torque_mode_one_and_pedal_runs_use_it() {
+    use agv::sim::closed_loop::LowLevel;
+    let l = Limits::default_hmmwv();
+    let pedal = l.steering_limit.pedal_delta_max_deg.clone().expect("the committed file has the pedal table");
+    for ((u, t), p) in l.steering_limit.speeds.iter().zip(&l.steering_limit.delta_max_deg).zip(&pedal) {
+        assert!(p < t && *p > 0.8 * t, "{u} m/s: pedal {p} deg, torque {t} deg");
+    }
+    assert_eq!(l.for_low_level(LowLevel::Torque).delta_max(20.0), l.delta_max(20.0));
+    let p20 = l.for_low_level(LowLevel::Pedal).delta_max(20.0).to_degrees();
+    assert!((p20 - pedal[4]).abs() < 1e-9 && l.steering_limit.speeds[4] == 20.0, "{p20}");
 }
 
 #[test]

@@ -30,9 +30,11 @@ fn variable(cfg: &RunConfig) -> agv::mpc::Nlmpc<variable_speed::VariableSpeed> {
     c.controller(&cfg.scenario, cfg.lidar_range)
 }
 
+/// The constant-speed NLMPC with the steering limit of the run's low-level mode, as `agv run`
+/// builds it.
 fn constant(cfg: &RunConfig) -> agv::mpc::Nlmpc<constant_speed::ConstantSpeed> {
-    let mut c =
-        constant_speed::Config::for_scenario(&cfg.scenario, cfg.speed, cfg.lidar_range, &Limits::default_hmmwv());
+    let limits = Limits::default_hmmwv().for_low_level(cfg.low_level);
+    let mut c = constant_speed::Config::for_scenario(&cfg.scenario, cfg.speed, cfg.lidar_range, &limits);
     c.driver.nlp.sqp.time_limit = f64::INFINITY;
     c.driver.nlp.ipm.time_limit = f64::INFINITY;
     c.controller(&cfg.scenario, cfg.lidar_range)
@@ -79,17 +81,19 @@ fn a_variable_speed_run_is_deterministic_for_a_seed() {
 }
 
 /// Sec. 6.3.2: the wall of test case 2 cannot be cleared at a constant 20 m/s (the thesis:
-/// a collision after 11.5 s; on this plant the truck collides or lifts a wheel trying), while
-/// the variable-speed truck slows down, clears it and reaches the target; its horizon T_p
+/// a collision after 11.5 s), while the variable-speed truck slows down, clears it with every
+/// plant rear load above F_z,threshold = 1000 N, and reaches the target; its horizon T_p
 /// varies from step to step (Fig. 6.12).
 #[test]
-fn test_case_2_constant_speed_fails_and_variable_speed_slows_down_and_succeeds() {
+fn test_case_2_constant_speed_collides_and_variable_speed_slows_down_and_succeeds() {
     let fmu = plant_fmu();
     let cfg = run_config("ch6-tc2");
     let cs = closed_loop::run(&fmu, &cfg, &mut constant(&cfg)).unwrap().summary;
-    assert!(matches!(cs.outcome, Outcome::Collision | Outcome::WheelLiftOff), "{cs:?}");
+    assert_eq!(cs.outcome, Outcome::Collision, "{cs:?}");
+    assert!(cs.min_tire_load > 1.0, "the constant-speed truck stays on its wheels: {cs:?}");
     let vs = closed_loop::run(&fmu, &cfg, &mut variable(&cfg)).unwrap().summary;
     assert_eq!(vs.outcome, Outcome::Success, "{vs:?}");
-    assert!(vs.min_speed < 17.0, "slowest {}", vs.min_speed);
+    assert!(vs.min_speed < 15.0, "slowest {}", vs.min_speed);
+    assert!(vs.min_rear_tire_load >= 1000.0, "plant rear load {}", vs.min_rear_tire_load);
     assert!(vs.max_horizon.unwrap() > vs.min_horizon.unwrap() + 1.0, "T_p varies: {vs:?}");
 }

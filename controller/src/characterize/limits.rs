@@ -42,8 +42,13 @@ pub struct SteeringLimit {
     pub ramp_rate_deg_s: f64,
     /// Speeds [m/s].
     pub speeds: Vec<f64>,
-    /// delta_max at each speed [deg] (road wheel).
+    /// delta_max at each speed [deg] (road wheel), in torque mode (the wheel-torque speed hold).
     pub delta_max_deg: Vec<f64>,
+    /// delta_max at each speed [deg] in pedal mode: throttle and brake through the powertrain
+    /// from the PI speed controller of Fig. 6.8, which holds the speed less tightly in the turn
+    /// than the wheel-torque hold. Absent in files written before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pedal_delta_max_deg: Option<Vec<f64>>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -137,11 +142,27 @@ impl Limits {
         if s.speeds.len() < 2 || s.speeds.len() != s.delta_max_deg.len() || s.speeds.windows(2).any(|w| w[1] <= w[0]) {
             bail!("steering_limit: speeds must increase and match delta_max_deg");
         }
+        if s.pedal_delta_max_deg.as_ref().is_some_and(|d| d.len() != s.speeds.len()) {
+            bail!("steering_limit: pedal_delta_max_deg must match speeds");
+        }
         let p = &self.prediction;
         if p.speeds.len() != p.t_min.len() || p.speeds.len() != p.r_min.len() {
             bail!("prediction: speeds, t_min and r_min must have the same length");
         }
         Ok(())
+    }
+
+    /// These limits as the plant driven in `mode` sees them: in pedal mode the steering limit
+    /// is the pedal-mode table where the file has one. Every run calls this once, so
+    /// [`Self::delta_max`] is the limit of the run's low-level mode.
+    pub fn for_low_level(&self, mode: crate::sim::closed_loop::LowLevel) -> Limits {
+        let mut l = self.clone();
+        if mode == crate::sim::closed_loop::LowLevel::Pedal {
+            if let Some(d) = &self.steering_limit.pedal_delta_max_deg {
+                l.steering_limit.delta_max_deg = d.clone();
+            }
+        }
+        l
     }
 
     /// delta_max(U) [rad], interpolated linearly in speed (held outside the table).

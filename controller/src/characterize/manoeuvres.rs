@@ -5,34 +5,48 @@
 
 use crate::control::speed_hold::SpeedHold;
 use crate::fmu::Fmu;
+use crate::sim::closed_loop::LowLevel;
 use crate::sim::plant::{PlantConfig, PlantFmu, PlantInputs, PlantOutputs};
 use anyhow::Result;
 
 /// Communication step of every manoeuvre [s].
 pub const DT: f64 = 0.01;
 
-/// The lift-off manoeuvre: torque mode, the speed held by the wheel-torque PI controller,
+/// The steady straight run a lift-off manoeuvre starts from: the plant's saved state and, in
+/// pedal mode, the PI speed controller settled on it.
+pub struct LiftoffStart {
+    pub state: (crate::fmu::FmuState, f64),
+    pub mode: LowLevel,
+    hold: SpeedHold,
+}
+
+/// The lift-off manoeuvre: the speed held by the low-level controller of the start's mode
+/// (torque mode: the wheel-torque PI; pedal mode: the throttle/brake PI into the powertrain),
 /// the steering ramped at `rate` [rad/s] from 0 to `delta` [rad] and then held for `hold`
 /// seconds. Returns the minimum of the four tire loads over the run [N].
 pub fn liftoff_run(
     plant: &mut PlantFmu,
-    start: &(crate::fmu::FmuState, f64),
+    start: &LiftoffStart,
     u: f64,
     delta: f64,
     rate: f64,
     hold: f64,
 ) -> Result<f64> {
-    plant.restore(start)?;
-    let mut hold_ctl = SpeedHold::torque_mode(u);
+    plant.restore(&start.state)?;
+    let mut hold_ctl = start.hold.clone();
     let n = ((delta / rate + hold) / DT).ceil() as usize;
     let mut min_load = f64::INFINITY;
     for k in 0..n {
         let t = k as f64 * DT;
         let o = *plant.outputs();
-        let inputs = PlantInputs {
-            steering_angle: (rate * t).min(delta),
-            drive_torque: hold_ctl.update(u, o.u, DT),
-            ..Default::default()
+        let command = hold_ctl.update(u, o.u, DT);
+        let steering_angle = (rate * t).min(delta);
+        let inputs = match start.mode {
+            LowLevel::Torque => PlantInputs { steering_angle, drive_torque: command, ..Default::default() },
+            LowLevel::Pedal => {
+                let (throttle, brake) = SpeedHold::pedals(command);
+                PlantInputs { steering_angle, throttle, brake, ..Default::default() }
+            }
         };
         let o = plant.step(&inputs, DT)?;
         min_load = min_load.min(o.fz.iter().copied().fold(f64::INFINITY, f64::min));
@@ -41,11 +55,29 @@ pub fn liftoff_run(
 }
 
 /// A plant in torque mode at speed `u`, and its saved start state.
-pub fn torque_mode_start(fmu: &Fmu, u: f64) -> Result<(PlantFmu, (crate::fmu::FmuState, f64))> {
+pub fn torque_mode_start(fmu: &Fmu, u: f64) -> Result<(PlantFmu, LiftoffStart)> {
     let mut p = PlantFmu::start(fmu, "characterize", &PlantConfig { initial_speed: u, ..Default::default() })?;
-    let s = p.save()?;
-    Ok((p, s))
+    let state = p.save()?;
+    Ok((p, LiftoffStart { state, mode: LowLevel::Torque, hold: SpeedHold::torque_mode(u) }))
 }
+
+/// A plant in pedal mode driven straight at `u` for [`PEDAL_SETTLE`] seconds by the pedal PI,
+/// so that the engine, gear and the PI's integral are in their steady state, and that state.
+pub fn pedal_mode_start(fmu: &Fmu, u: f64) -> Result<(PlantFmu, LiftoffStart)> {
+    let config = PlantConfig { initial_speed: u, use_powertrain: true, ..Default::default() };
+    let mut p = PlantFmu::start(fmu, "characterize-pedal", &config)?;
+    let mut hold = SpeedHold::pedal_mode();
+    for _ in 0..(PEDAL_SETTLE / DT).round() as usize {
+        let o = *p.outputs();
+        let (throttle, brake) = SpeedHold::pedals(hold.update(u, o.u, DT));
+        p.step(&PlantInputs { throttle, brake, ..Default::default() }, DT)?;
+    }
+    let state = p.save()?;
+    Ok((p, LiftoffStart { state, mode: LowLevel::Pedal, hold }))
+}
+
+/// Straight driving before a pedal-mode lift-off manoeuvre [s].
+pub const PEDAL_SETTLE: f64 = 20.0;
 
 /// The steering angle [rad] at which the minimum tire load of [`liftoff_run`] falls to
 /// `threshold` [N], between a safe angle `lo` and an unsafe angle `hi`, by bisection to
@@ -53,7 +85,7 @@ pub fn torque_mode_start(fmu: &Fmu, u: f64) -> Result<(PlantFmu, (crate::fmu::Fm
 #[allow(clippy::too_many_arguments)] // the manoeuvre's nine settings, each documented above
 pub fn steering_limit(
     plant: &mut PlantFmu,
-    start: &(crate::fmu::FmuState, f64),
+    start: &LiftoffStart,
     u: f64,
     mut lo: f64,
     mut hi: f64,

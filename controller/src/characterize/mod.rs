@@ -87,6 +87,8 @@ pub struct Characterization {
     pub limits: Limits,
     /// Minimum tire load [N] per speed (rows) and angle (columns) (Fig. 5.1).
     pub min_load: Vec<Vec<f64>>,
+    /// The same in pedal mode.
+    pub pedal_min_load: Vec<Vec<f64>>,
     /// The full-throttle / full-brake cycle and the index where braking starts (Fig. 6.1).
     pub cycle: (Vec<Sample>, usize),
     /// Binned acceleration data (U, a) for the fits of eqs 6.17-6.18.
@@ -110,7 +112,8 @@ pub struct Characterization {
 pub type Turn = (f64, f64, Vec<(f64, f64)>);
 
 /// One speed's row of the characterisation and its steering limit [deg].
-type SpeedRow = (Vec<f64>, f64);
+/// Per speed: the torque-mode lift-off row and limit, the pedal-mode row and limit.
+type SpeedRow = (Vec<f64>, f64, Vec<f64>, f64);
 
 /// Thesis values (docs/thesis-numbers.md).
 pub mod thesis {
@@ -153,25 +156,28 @@ pub fn run(
         settings.threads
     };
     let rate = settings.ramp_rate_deg_s.to_radians();
-    let per_speed = settings.angles_deg.len() as u64 + 12;
+    let per_speed = 2 * (settings.angles_deg.len() as u64 + 6);
     let total = per_speed * settings.speeds.len() as u64 + 4 + settings.turn_speeds.len() as u64;
     let done = std::sync::atomic::AtomicU64::new(0);
     let tick = |n: u64| progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n, total);
 
-    // Lift-off map and steering limit, one speed per task, in parallel (Fig. 5.1-5.2).
-    let speed_task = |u: f64| -> Result<(Vec<f64>, f64)> {
-        let (mut plant, start) = manoeuvres::torque_mode_start(fmu, u)?;
+    // Lift-off map and steering limit, one speed per task, in parallel (Fig. 5.1-5.2): the
+    // map and limit in torque mode, then the limit in pedal mode (the map's angles bracket it).
+    let map_and_limit = |plant: &mut crate::sim::plant::PlantFmu,
+                         start: &manoeuvres::LiftoffStart,
+                         u: f64|
+     -> Result<(Vec<f64>, f64)> {
         let mut row = Vec::with_capacity(settings.angles_deg.len());
         for &a in &settings.angles_deg {
-            row.push(manoeuvres::liftoff_run(&mut plant, &start, u, a.to_radians(), rate, settings.hold_s)?);
+            row.push(manoeuvres::liftoff_run(plant, start, u, a.to_radians(), rate, settings.hold_s)?);
             tick(1);
         }
         let first_bad = row.iter().position(|&m| m < settings.min_tire_load);
         let limit = match first_bad {
             Some(0) => 0.0,
             Some(i) => manoeuvres::steering_limit(
-                &mut plant,
-                &start,
+                plant,
+                start,
                 u,
                 settings.angles_deg[i - 1].to_radians(),
                 settings.angles_deg[i].to_radians(),
@@ -183,8 +189,15 @@ pub fn run(
             .to_degrees(),
             None => *settings.angles_deg.last().unwrap_or(&0.0),
         };
-        tick(12);
+        tick(6);
         Ok((row, limit))
+    };
+    let speed_task = |u: f64| -> Result<SpeedRow> {
+        let (mut plant, start) = manoeuvres::torque_mode_start(fmu, u)?;
+        let (row, limit) = map_and_limit(&mut plant, &start, u)?;
+        let (mut plant, start) = manoeuvres::pedal_mode_start(fmu, u)?;
+        let (pedal_row, pedal_limit) = map_and_limit(&mut plant, &start, u)?;
+        Ok((row, limit, pedal_row, pedal_limit))
     };
     let mut rows: Vec<Option<Result<SpeedRow>>> = (0..settings.speeds.len()).map(|_| None).collect();
     let mut cycle = None;
@@ -237,10 +250,15 @@ pub fn run(
     });
     let mut min_load = Vec::new();
     let mut delta_max = Vec::new();
+    let mut pedal_min_load = Vec::new();
+    let mut pedal_delta_max = Vec::new();
     for (r, u) in rows.into_iter().zip(&settings.speeds) {
-        let (row, lim) = r.expect("every speed ran").with_context(|| format!("lift-off runs at {u} m/s"))?;
+        let (row, lim, prow, plim) =
+            r.expect("every speed ran").with_context(|| format!("lift-off runs at {u} m/s"))?;
         min_load.push(row);
         delta_max.push(lim);
+        pedal_min_load.push(prow);
+        pedal_delta_max.push(plim);
     }
     let (cycle, brake_start) = cycle.unwrap().context("full-throttle / full-brake cycle")?;
     let kzx_points_raw = kzx.unwrap().context("constant-pedal sweeps")?;
@@ -307,6 +325,7 @@ pub fn run(
         ramp_rate_deg_s: settings.ramp_rate_deg_s,
         speeds: settings.speeds.clone(),
         delta_max_deg: delta_max.clone(),
+        pedal_delta_max_deg: Some(pedal_delta_max),
     };
     let mut turns = Vec::new();
     for &u in &settings.turn_speeds {
@@ -335,6 +354,7 @@ pub fn run(
         settings: settings.clone(),
         limits,
         min_load,
+        pedal_min_load,
         cycle: (cycle, brake_start),
         a_max_bins,
         a_min_bins,
@@ -487,16 +507,18 @@ pub fn write_outputs(ch: &Characterization, dir: &std::path::Path) -> Result<Vec
         Ok(())
     };
     put("limits.toml", ch.limits.to_toml())?;
-    let mut s = String::from("speed [m/s],steering [deg],min_tire_load [N]\n");
-    for (u, row) in ch.settings.speeds.iter().zip(&ch.min_load) {
-        for (a, m) in ch.settings.angles_deg.iter().zip(row) {
-            s.push_str(&format!("{u},{a},{m}\n"));
+    let mut s = String::from("speed [m/s],steering [deg],min_tire_load [N],min_tire_load_pedal [N]\n");
+    for ((u, row), prow) in ch.settings.speeds.iter().zip(&ch.min_load).zip(&ch.pedal_min_load) {
+        for ((a, m), pm) in ch.settings.angles_deg.iter().zip(row).zip(prow) {
+            s.push_str(&format!("{u},{a},{m},{pm}\n"));
         }
     }
     put("liftoff_map.csv", s)?;
-    let mut s = String::from("speed [m/s],delta_max [deg]\n");
-    for (u, d) in ch.limits.steering_limit.speeds.iter().zip(&ch.limits.steering_limit.delta_max_deg) {
-        s.push_str(&format!("{u},{d}\n"));
+    let sl = &ch.limits.steering_limit;
+    let mut s = String::from("speed [m/s],delta_max [deg],delta_max_pedal [deg]\n");
+    for (i, (u, d)) in sl.speeds.iter().zip(&sl.delta_max_deg).enumerate() {
+        let p = sl.pedal_delta_max_deg.as_ref().map_or(f64::NAN, |p| p[i]);
+        s.push_str(&format!("{u},{d},{p}\n"));
     }
     put("steering_limit.csv", s)?;
     let series = |rec: &[Sample]| {

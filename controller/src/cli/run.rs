@@ -124,6 +124,11 @@ pub struct RunArgs {
     /// [default: 1000, Table 6.1].
     #[arg(long)]
     pub fz_threshold: Option<f64>,
+    /// Variable speed: prediction margin [N] added to F_z,threshold in the OCP's rear-load
+    /// constraint, for the plant's loads falling below the 3-DoF prediction; 0 is the thesis
+    /// [default: 500].
+    #[arg(long)]
+    pub fz_margin: Option<f64>,
     /// Write every OCP the MPC solves as JSON into DIR (vehicle state, the region sequence's
     /// polygons, the initial guess, the result, the solver status and residuals).
     #[arg(long, value_name = "DIR")]
@@ -194,6 +199,8 @@ pub fn run(args: RunArgs) -> Result<u8> {
     }
     let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
     cfg.low_level = args.low_level.or(cfg.scenario.low_level).unwrap_or_default();
+    // The steering limit of the low-level mode the plant is driven in.
+    let limits = limits.for_low_level(cfg.low_level);
     if args.no_pedal_feed_forward {
         cfg.pedal_feed_forward = None;
     }
@@ -271,6 +278,7 @@ fn constant_speed_controller(
     for (set, flag) in [
         (args.u_threshold.is_some(), "--u-threshold"),
         (args.fz_threshold.is_some(), "--fz-threshold"),
+        (args.fz_margin.is_some(), "--fz-margin"),
         (args.initial_speed != Default::default(), "--initial-speed"),
         (args.accel_limits != Default::default(), "--accel-limits"),
     ] {
@@ -315,6 +323,9 @@ fn variable_speed_controller(
     }
     if let Some(f) = args.fz_threshold {
         mpc.ocp.fz_threshold = checks::non_negative(f, "--fz-threshold", "N")?;
+    }
+    if let Some(m) = args.fz_margin {
+        mpc.ocp.fz_margin = checks::non_negative(m, "--fz-margin", "N")?;
     }
     if let Some(t) = args.horizon_max {
         mpc.ocp.horizon_max = checks::horizon_max(t, "--horizon-max")?;

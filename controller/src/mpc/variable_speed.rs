@@ -68,8 +68,14 @@ pub struct Settings {
     pub k_zx: f64,
     pub k_zyf: f64,
     pub k_zyr: f64,
-    /// F_z,threshold [N] (6.27), Table 6.1: 1000.
+    /// F_z,threshold [N] (6.27), Table 6.1: 1000: the plant's rear loads must stay above it.
     pub fz_threshold: f64,
+    /// Prediction margin [N] added to F_z,threshold in the OCP's load constraint (6.27) and
+    /// soft term (6.34). Not in the thesis: on this plant the rear loads in a braking turn
+    /// fall up to about 500 N below the 3-DoF prediction (docs/results/ch6-results.md), so a
+    /// plan at F_z,threshold leaves the plant below it. 0 is the thesis's constraint.
+    #[serde(default)]
+    pub fz_margin: f64,
     /// F_z,off [N] of (6.34): F_z,a = F_z,threshold + 3 F_z,off, F_z,b = F_z,off (Table 6.1:
     /// 1300, 100).
     pub fz_off: f64,
@@ -137,6 +143,7 @@ impl Settings {
             k_zyf: lt.k_zyf,
             k_zyr: lt.k_zyr,
             fz_threshold: 1000.0,
+            fz_margin: 500.0,
             fz_off: 100.0,
             u_threshold,
             r_sigma,
@@ -189,6 +196,11 @@ impl Settings {
         (p.k_zx, p.k_zyf, p.k_zyr) = (self.k_zx, self.k_zyf, self.k_zyr);
         (p.ax_max_poly, p.ax_min_poly) = (self.ax_max_poly, self.ax_min_poly);
         v
+    }
+
+    /// The rear-load floor the OCP plans to [N]: F_z,threshold plus the prediction margin.
+    pub fn fz_plan(&self) -> f64 {
+        self.fz_threshold + self.fz_margin
     }
 
     fn target_box(&self) -> f64 {
@@ -375,8 +387,9 @@ impl Formulation for VariableSpeed {
         model.vehicle = s.vehicle();
         (model.w_psi, model.w_t, model.w_dt, model.w_fz) = (s.w_psi, s.w_t, s.w_dt, s.w_fz);
         (model.w_cf, model.w_delta, model.w_gamma, model.w_j) = (s.w_cf, s.w_delta, s.w_gamma, s.w_j);
-        model.fz_threshold = s.fz_threshold;
-        (model.fz_a, model.fz_b) = (s.fz_threshold + 3.0 * s.fz_off, s.fz_off); // (6.34)
+        let fz_plan = s.fz_plan();
+        model.fz_threshold = fz_plan;
+        (model.fz_a, model.fz_b) = (fz_plan + 3.0 * s.fz_off, s.fz_off); // (6.34)
         model.u_threshold = s.u_threshold;
         model.w_heading_box = s.w_heading_box;
         model.lidar_range = (!variant.in_box).then_some((self.r_lidar, s.r_sigma));
@@ -394,14 +407,14 @@ impl Formulation for VariableSpeed {
         // the floor lowered the plan climbs back above the threshold as fast as the soft term
         // (6.33) and the rates allow.
         let l0 = model.vehicle.rear_loads(&x0);
-        let first_floor = s.fz_threshold.min(l0.rl.min(l0.rr) - 100.0);
+        let first_floor = fz_plan.min(l0.rl.min(l0.rr) - 100.0);
         let mut phases = Vec::with_capacity(seq.len());
         for (k, region) in seq.iter().enumerate() {
             let rows = phase_rows(region, st, k == 0);
             phases.push(
                 Phase::new(8, 2, s.degree)
                     .mesh(intervals, s.degree)
-                    .params(VariableSpeedOcp::phase_params(if k == 0 { first_floor } else { s.fz_threshold }, &rows))
+                    .params(VariableSpeedOcp::phase_params(if k == 0 { first_floor } else { fz_plan }, &rows))
                     .state_bounds(xl.clone(), xh.clone())
                     .control_bounds(ul.clone(), uh.clone())
                     .duration(0.05, s.horizon_max)

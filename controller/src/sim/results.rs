@@ -145,6 +145,11 @@ fn pedal_panels(res: &RunResult, (t0, t1): (f64, f64)) -> Vec<Panel> {
     }
     if let Some(th) = res.summary.controller_settings.pointer("/formulation/fz_threshold").and_then(|v| v.as_f64()) {
         loads.push(Series::new(format!("F_z,threshold {th} N"), vec![t0, t1], vec![th; 2]).dashed());
+        let margin = res.summary.controller_settings.pointer("/formulation/fz_margin").and_then(|v| v.as_f64());
+        if let Some(m) = margin.filter(|m| *m > 0.0) {
+            let floor = th + m;
+            loads.push(Series::new(format!("planned floor {floor} N"), vec![t0, t1], vec![floor; 2]).dashed());
+        }
     }
     let loads = Panel {
         title: "Rear tire loads: plant and predicted".into(),
