@@ -18,6 +18,7 @@ pub mod nlp;
 pub mod ocp;
 pub mod perception;
 pub mod report;
+pub mod robust;
 pub mod scenario;
 pub mod search;
 pub mod sim;
