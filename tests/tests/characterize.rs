@@ -53,7 +53,7 @@ fn committed_limits_equal_a_fresh_characterisation() {
     close(&committed.steering_limit.speeds, &fresh.steering_limit.speeds, "speeds");
     close(&committed.steering_limit.delta_max_deg, &fresh.steering_limit.delta_max_deg, "delta_max");
     let pedal = |l: &Limits| l.steering_limit.pedal_delta_max_deg.clone().expect("a pedal-mode steering limit");
-    close(&pedal(committed), &pedal(fresh), "delta_max in pedal mode");
+    close(&pedal(&committed), &pedal(fresh), "delta_max in pedal mode");
     close(&committed.acceleration.a_max_coeffs, &fresh.acceleration.a_max_coeffs, "a_max");
     close(&committed.acceleration.a_min_coeffs, &fresh.acceleration.a_min_coeffs, "a_min");
     close(&[committed.acceleration.top_speed], &[fresh.acceleration.top_speed], "top speed");
