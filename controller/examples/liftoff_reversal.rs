@@ -13,7 +13,7 @@ fn main() -> anyhow::Result<()> {
     for u in speeds {
         let (mut plant, start) = torque_mode_start(&fmu, u)?;
         let mut run = |d: f64| -> anyhow::Result<f64> {
-            plant.restore(&start)?;
+            plant.restore(&start.state)?;
             let mut hold = SpeedHold::torque_mode(u);
             let (t1, t2) = (d / rate + 2.0, d / rate + 2.0 + 2.0 * d / rate);
             let n = ((t2 + 4.0) / DT).ceil() as usize;
