@@ -124,6 +124,18 @@ pub struct RunArgs {
     /// [default: 1000, Table 6.1].
     #[arg(long)]
     pub fz_threshold: Option<f64>,
+    /// Start every OCP from the previous step's plan shifted by the time since then and mapped
+    /// onto its sequence (on), or from the formulation's guess (off); a warm solve that fails
+    /// is solved again cold.
+    #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
+    pub warm_start: Option<bool>,
+    /// The time a controller step takes in the run: `measured` charges each step's wall time
+    /// (not deterministic), SECONDS a fixed latency (deterministic). The plant keeps running
+    /// the commands in force meanwhile; the new plan starts from the state predicted for the
+    /// time it takes effect. A step charged more than T_e misses its deadline and keeps the
+    /// plan in force [default: none, the plant pauses while the controller plans].
+    #[arg(long, value_name = "measured|SECONDS", value_parser = parse_latency)]
+    pub latency: Option<crate::control::Latency>,
     /// Write every OCP the MPC solves as JSON into DIR (vehicle state, the region sequence's
     /// polygons, the initial guess, the result, the solver status and residuals).
     #[arg(long, value_name = "DIR")]
@@ -200,6 +212,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
     if let Some(t) = args.time_limit {
         cfg.time_limit = checks::time_limit(t, "--time-limit")?;
     }
+    cfg.latency = args.latency;
     let mut controller: Box<dyn Controller> = match kind {
         ControllerKind::ConstantSpeed => Box::new(constant_speed_controller(&args, &cfg, &limits)?),
         ControllerKind::VariableSpeed => Box::new(variable_speed_controller(&args, &cfg, &limits)?),
@@ -224,6 +237,13 @@ pub fn run(args: RunArgs) -> Result<u8> {
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "{}: {:?} ({}) after {:.2} s; min body clearance {:.2} m, min tire load {:.0} N; {} OCPs, median solve {:.1} ms, max {:.1} ms; {} fail-safe steps; {:.1}x real time",
         s.scenario, s.outcome, s.ended_by, s.sim_time, s.min_clearance, s.min_tire_load, s.ocp_count, s.median_solve_ms, s.max_solve_ms, s.failsafe_count, s.real_time_factor)?;
+    if let (Some(mean), Some(max)) = (s.mean_latency, s.max_latency) {
+        writeln!(
+            stdout,
+            "latency charged: mean {mean:.3} s, max {max:.3} s; {} steps missed their deadline",
+            s.missed_deadlines
+        )?;
+    }
     writeln!(stdout, "results: {}", out.display())?;
     writeln!(stdout, "plot:    {}", out.join("plot.png").display())?;
     Ok(exit_code(s.outcome))
@@ -361,7 +381,21 @@ fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()
         d.reduced_margins = parse_margins(m)?;
     }
     d.dump_ocp = args.dump_ocp.clone();
+    if let Some(w) = args.warm_start {
+        d.warm_start = w;
+    }
     Ok(())
+}
+
+/// `--latency measured|SECONDS`.
+fn parse_latency(s: &str) -> std::result::Result<crate::control::Latency, String> {
+    if s == "measured" {
+        return Ok(crate::control::Latency::Measured);
+    }
+    match s.parse::<f64>() {
+        Ok(l) if l.is_finite() && (0.0..=10.0).contains(&l) => Ok(crate::control::Latency::Fixed(l)),
+        _ => Err(format!("{s:?}: `measured` or a latency in [0, 10] s")),
+    }
 }
 
 /// `--fallback-margins M1,M2,...` [m]; "" is none.

@@ -99,6 +99,29 @@ pub struct Step {
     pub solves: Vec<crate::mpc::SolveRecord>,
 }
 
+/// The time a controller's step takes in the closed loop (`agv run --latency`): the plant
+/// keeps running the commands in force meanwhile.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Latency {
+    /// A fixed latency [s] charged for every step (deterministic).
+    Fixed(f64),
+    /// Each step's own wall time (not deterministic).
+    Measured,
+}
+
+/// A step taken with a [`Latency`]: the step, whose commands start at `origin` [s] and take
+/// effect `latency` after the measurement, unless the step missed its deadline (the next
+/// step's time): then the commands in force stay and the step's plan is the fall-back.
+#[derive(Clone, Debug)]
+pub struct DelayedStep {
+    pub step: Step,
+    pub origin: f64,
+    /// The latency charged [s].
+    pub latency: f64,
+    pub missed_deadline: bool,
+}
+
 /// A controller the closed loop can run ([`crate::sim::closed_loop::run`]).
 pub trait Controller {
     /// A short name (`constant-speed`, `variable-speed`, ...), recorded in the summary.
@@ -119,4 +142,17 @@ pub trait Controller {
     fn plant_state(&mut self, _state: crate::sim::plant::PlantState) {}
     /// One step from the observation.
     fn step(&mut self, obs: &Observation) -> Step;
+    /// One step whose commands take effect a latency after the observation. By default the
+    /// controller plans from the observation as in [`Controller::step`] (it does not
+    /// predict), and its commands are read from the observation's time.
+    fn step_delayed(&mut self, obs: &Observation, latency: Latency) -> DelayedStep {
+        let started = std::time::Instant::now();
+        let step = self.step(obs);
+        let latency = match latency {
+            Latency::Fixed(l) => l,
+            Latency::Measured => started.elapsed().as_secs_f64(),
+        };
+        let missed_deadline = obs.t + latency > step.next + 1e-9;
+        DelayedStep { origin: obs.t, latency, missed_deadline, step }
+    }
 }

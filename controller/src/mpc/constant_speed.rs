@@ -330,6 +330,12 @@ impl Formulation for ConstantSpeed {
         (ocp, guess)
     }
 
+    /// [x, y, psi, V, omega_z, delta_f] (5.1); the speed is U_0's, the measured one kept.
+    fn vehicle_state(&self, x: &[f64], m: &crate::control::VehicleState) -> Option<crate::control::VehicleState> {
+        let &[x, y, psi, v, r, delta] = x else { return None };
+        Some(crate::control::VehicleState { x, y, psi, v, r, delta, ..*m })
+    }
+
     fn outputs(&self, plan: &Plan, sample: f64, _execution: f64) -> PlanOutputs {
         let nsteps = (plan.horizon() / sample).floor() as usize;
         let steering = (0..=nsteps).map(|k| plan.sample(k as f64 * sample).0[5]).collect();

@@ -4,10 +4,10 @@
 //! margins, then (optionally) the least-violation plan, then the rest of the previous plan.
 
 use super::formulation::{Formulation, Job, PlanOutputs, StepContext};
-use super::{SolveRecord, SolveStatus, StepPlan};
-use crate::control::{Commands, Controller, Observation, Step, VehicleState};
-use crate::nlp::{KktCache, NlpSettings, Status, WarmStart};
-use crate::ocp::Transcription;
+use super::{SolveRecord, SolveStart, SolveStatus, StepPlan};
+use crate::control::{Commands, Controller, DelayedStep, Latency, Observation, Step, VehicleState};
+use crate::nlp::{KktCache, Nlp, NlpSettings, Status, WarmStart};
+use crate::ocp::{Plan, Transcription};
 use crate::perception::{
     perceive_scan_for_planning, PartitionKind, Perception, PerceptionParams, Pose, RegionGraph, SafeRegion, Scan,
 };
@@ -59,6 +59,16 @@ pub struct DriverSettings {
     /// Write every OCP solved as JSON into this directory (state, regions, guess, result,
     /// status and residuals), for debugging a run (`agv run --dump-ocp DIR`).
     pub dump_ocp: Option<PathBuf>,
+    /// Start every OCP from a plan of the previous step shifted by the time since then and
+    /// mapped onto its sequence's phases ([`super::warm`]): of the previous step's solved plans
+    /// the one whose mapping is nearest feasibility. A warm solve that fails is solved again
+    /// from the formulation's guess (recorded as [`SolveStart::WarmThenCold`]).
+    #[serde(default)]
+    pub warm_start: bool,
+    /// Solve a warm start that ended `Infeasible` again cold too (default off: other failures
+    /// only).
+    #[serde(default)]
+    pub warm_retry_infeasible: bool,
 }
 
 impl Default for DriverSettings {
@@ -72,6 +82,8 @@ impl Default for DriverSettings {
             least_violation_max: 0.0,
             reduced_margins: vec![2.0, 1.4, 1.2],
             dump_ocp: None,
+            warm_start: false,
+            warm_retry_infeasible: false,
         }
     }
 }
@@ -109,6 +121,8 @@ struct Solved {
     path: Vec<(f64, f64)>,
     outputs: PlanOutputs,
     horizon: f64,
+    /// The solved trajectory (for the next step's warm start).
+    plan: Option<Plan>,
 }
 
 impl Solved {
@@ -124,13 +138,29 @@ pub struct Nlmpc<F: Formulation> {
     pub settings: DriverSettings,
     pub perception: PerceptionParams,
     previous: Option<StepPlan>,
+    /// The solved plans of the last step that solved any, with its time: the warm starts.
+    warm_plans: (f64, Vec<Plan>),
+    /// The trajectory of the plan whose commands are in force, with its start time (for the
+    /// prediction over a latency).
+    in_force: Option<(f64, Plan)>,
+    /// The wall time of the last step [s] (the prediction's lead with a measured latency).
+    last_wall: f64,
     /// The interior point's KKT analyses, kept over the steps and shared by the threads.
     kkt_cache: Arc<KktCache>,
 }
 
 impl<F: Formulation> Nlmpc<F> {
     pub fn new(formulation: F, settings: DriverSettings, perception: PerceptionParams) -> Self {
-        Self { formulation, settings, perception, previous: None, kkt_cache: Arc::new(KktCache::default()) }
+        Self {
+            formulation,
+            settings,
+            perception,
+            previous: None,
+            warm_plans: (0.0, Vec::new()),
+            in_force: None,
+            last_wall: 0.0,
+            kkt_cache: Arc::new(KktCache::default()),
+        }
     }
 
     /// The perception of a scan taken at `pose`, with the formulation's terminal regions
@@ -143,13 +173,13 @@ impl<F: Formulation> Nlmpc<F> {
     /// One MPC step at time `t` from `state` with the `perception` of that instant: the plan
     /// and the records of every OCP solved.
     pub fn plan(&mut self, t: f64, state: &VehicleState, perception: &Perception) -> (StepPlan, Vec<SolveRecord>) {
-        let mut records = Vec::new();
+        let mut log = StepLog::default();
         let (mut best, mut least) =
-            self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut records);
+            self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut log);
         if best.is_none() {
             // Fail-safe partition: the polar one (Sec. 4.4).
             let (sr, g) = perception.repartition(PartitionKind::Polar);
-            let (b2, l2) = self.solve_sequences(t, state, &sr, &g, &mut records);
+            let (b2, l2) = self.solve_sequences(t, state, &sr, &g, &mut log);
             best = b2;
             least.extend(l2);
         }
@@ -157,10 +187,10 @@ impl<F: Formulation> Nlmpc<F> {
         if best.is_none() {
             for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
                 let thin = perception.with_margin(m);
-                let (mut b, _) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, &mut records);
+                let (mut b, _) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, &mut log);
                 if b.is_none() {
                     let (sr, g) = thin.repartition(PartitionKind::Polar);
-                    b = self.solve_sequences(t, state, &sr, &g, &mut records).0;
+                    b = self.solve_sequences(t, state, &sr, &g, &mut log).0;
                 }
                 if b.is_some() {
                     best = b;
@@ -169,6 +199,7 @@ impl<F: Formulation> Nlmpc<F> {
                 }
             }
         }
+        let chosen = best.as_ref().and_then(|s| s.plan.clone());
         let plan = match best {
             Some(s) => StepPlan {
                 t,
@@ -186,19 +217,24 @@ impl<F: Formulation> Nlmpc<F> {
                 }),
             },
             None => match self.least_violation(t, state, perception, least) {
-                Some(l) => StepPlan {
-                    t,
-                    failsafe: Some(format!(
-                        "every OCP infeasible: least-violation plan ({:.3} m over the region bounds)",
-                        l.infeasible_violation.unwrap_or(0.0)
-                    )),
-                    path: l.path,
-                    steering: l.outputs.steering,
-                    speed: l.outputs.speed,
-                    rear_loads: l.outputs.rear_loads,
-                    handover: l.outputs.handover,
-                    horizon: l.horizon,
-                },
+                Some(l) => {
+                    if let Some(p) = &l.plan {
+                        self.in_force = Some((t, p.clone()));
+                    }
+                    StepPlan {
+                        t,
+                        failsafe: Some(format!(
+                            "every OCP infeasible: least-violation plan ({:.3} m over the region bounds)",
+                            l.infeasible_violation.unwrap_or(0.0)
+                        )),
+                        path: l.path,
+                        steering: l.outputs.steering,
+                        speed: l.outputs.speed,
+                        rear_loads: l.outputs.rear_loads,
+                        handover: l.outputs.handover,
+                        horizon: l.horizon,
+                    }
+                }
                 None => {
                     let reason =
                         if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
@@ -206,8 +242,14 @@ impl<F: Formulation> Nlmpc<F> {
                 }
             },
         };
+        if let Some(p) = chosen {
+            self.in_force = Some((t, p));
+        }
         self.previous = Some(plan.clone());
-        (plan, records)
+        if !log.plans.is_empty() {
+            self.warm_plans = (t, log.plans);
+        }
+        (plan, log.records)
     }
 
     /// The infeasible plan to execute when no OCP solved, if any (off unless
@@ -295,7 +337,7 @@ impl<F: Formulation> Nlmpc<F> {
         state: &VehicleState,
         sr: &SafeRegion,
         graph: &RegionGraph,
-        records: &mut Vec<SolveRecord>,
+        log: &mut StepLog,
     ) -> (Option<Solved>, Vec<Solved>) {
         let ctx = StepContext { t, state, previous: self.previous.as_ref() };
         let jobs = self.formulation.jobs(&ctx, sr, graph);
@@ -324,8 +366,9 @@ impl<F: Formulation> Nlmpc<F> {
         let mut best: Option<Solved> = None;
         let mut infeasible = Vec::new();
         for r in results.into_iter().filter_map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner())) {
-            records.push(r.record.clone());
+            log.records.push(r.record.clone());
             if r.ok() {
+                log.plans.extend(r.plan.clone());
                 match self.settings.aggregation {
                     Aggregation::LowestCost => {
                         if best.as_ref().is_none_or(|b| r.record.objective < b.record.objective) {
@@ -347,7 +390,7 @@ impl<F: Formulation> Nlmpc<F> {
         let ctx = StepContext { t, state: st, previous: self.previous.as_ref() };
         let (ocp, guess) = self.formulation.ocp(&ctx, &regions, &job.variant);
         let n = seq.len();
-        let record = |status: SolveStatus, objective: f64, iterations: usize| SolveRecord {
+        let record = |status: SolveStatus, objective: f64, iterations: usize, start: SolveStart| SolveRecord {
             t,
             terminal,
             regions: n,
@@ -355,13 +398,15 @@ impl<F: Formulation> Nlmpc<F> {
             objective,
             iterations,
             solve_ms: started.elapsed().as_secs_f64() * 1e3,
+            start,
         };
         let fail = |why: String| Solved {
-            record: record(SolveStatus::NotSolved(why), f64::INFINITY, 0),
+            record: record(SolveStatus::NotSolved(why), f64::INFINITY, 0, SolveStart::Cold),
             infeasible_violation: None,
             path: Vec::new(),
             outputs: PlanOutputs::default(),
             horizon: 0.0,
+            plan: None,
         };
         let tr = match Transcription::new(ocp) {
             Ok(tr) => tr,
@@ -371,22 +416,135 @@ impl<F: Formulation> Nlmpc<F> {
             Ok(x) => x,
             Err(e) => return fail(format!("guess: {e}")),
         };
-        let warm = WarmStart { x: xinit, ..Default::default() };
-        let res = self.settings.nlp.solve(&tr, &warm, &self.kkt_cache);
+        let cold = WarmStart { x: xinit, ..Default::default() };
+        let (res, start, from) = match self.warm_point(&tr, t, &regions) {
+            Some(warm) => {
+                let r = self.settings.nlp.solve(&tr, &warm, &self.kkt_cache);
+                // An infeasibility verdict stands unless asked otherwise: a cold re-solve of an
+                // infeasible sequence doubles its cost (docs/results/realtime.md).
+                if r.status.ok() || (r.status == Status::Infeasible && !self.settings.warm_retry_infeasible) {
+                    (r, SolveStart::Warm, warm)
+                } else {
+                    let mut r2 = self.settings.nlp.solve(&tr, &cold, &self.kkt_cache);
+                    r2.stats.iterations += r.stats.iterations;
+                    (r2, SolveStart::WarmThenCold, cold)
+                }
+            }
+            None => (self.settings.nlp.solve(&tr, &cold, &self.kkt_cache), SolveStart::Cold, cold),
+        };
         let plan = tr.plan(&res.x);
         if let Some(dir) = &self.settings.dump_ocp {
             let label = self.formulation.variant_label(&job.variant);
-            dump(dir, t, st, &regions, (seq, terminal, &label), &tr.plan(&warm.x).xy(), &plan.xy(), &res);
+            dump(dir, t, st, &regions, (seq, terminal, &label), &tr.plan(&from.x).xy(), &plan.xy(), &res);
         }
         let outputs = self.formulation.outputs(&plan, self.settings.sample, self.settings.execution);
         Solved {
-            record: record(SolveStatus::Solved(res.status), res.objective, res.stats.iterations),
+            record: record(SolveStatus::Solved(res.status), res.objective, res.stats.iterations, start),
             infeasible_violation: (res.status == Status::Infeasible).then_some(res.stats.residuals.feasibility),
             path: plan.xy(),
             outputs,
             horizon: plan.horizon(),
+            plan: Some(plan),
         }
     }
+
+    /// The warm start of the OCP `tr` over `regions` at time `t` (with the warm start on and a
+    /// previous step's plan to start from): of the previous step's solved plans mapped onto
+    /// the sequence, the one of least constraint violation (infinity norm) at its initial point.
+    fn warm_point<M: crate::ocp::OcpModel>(
+        &self,
+        tr: &Transcription<M>,
+        t: f64,
+        regions: &[&crate::perception::Region],
+    ) -> Option<WarmStart> {
+        let (t_prev, plans) = &self.warm_plans;
+        if !self.settings.warm_start || plans.is_empty() {
+            return None;
+        }
+        let ocp = tr.ocp();
+        let x0: Vec<f64> = ocp.initial_state.iter().map(|v| v.unwrap_or(0.0)).collect();
+        let min_phase = ocp.phases.iter().map(|p| p.duration.0).fold(0.0, f64::max) + 0.01;
+        let (mut lo, mut hi) = (vec![0.0; tr.m()], vec![0.0; tr.m()]);
+        tr.con_bounds(&mut lo, &mut hi);
+        let mut c = vec![0.0; tr.m()];
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for plan in plans {
+            let Some(m) = super::warm::map_plan(plan, t - t_prev, &x0, regions, ocp.horizon, min_phase) else {
+                continue;
+            };
+            let Ok(x) = tr.initial_point(&m.guess) else { continue };
+            if tr.eval(&x, &mut c).is_err() {
+                continue;
+            }
+            let viol =
+                c.iter().zip(lo.iter().zip(&hi)).map(|(v, (l, h))| (l - v).max(v - h).max(0.0)).fold(0.0, f64::max);
+            if best.as_ref().is_none_or(|b| viol < b.0) {
+                best = Some((viol, x));
+            }
+        }
+        best.map(|(_, x)| WarmStart { x, ..Default::default() })
+    }
+}
+
+impl<F: Formulation> Nlmpc<F> {
+    /// The state `lead` seconds after the measurement `st` at `t`: the formulation's model
+    /// (its OCP's dynamics and initial state from the measurement) integrated by RK4 in
+    /// 0.01 s steps under the controls of the plan in force (held at zero past its horizon).
+    pub fn predict(&self, t: f64, st: &VehicleState, lead: f64) -> VehicleState {
+        use crate::ocp::OcpModel;
+        use crate::perception::{EdgeKind, Region, P2};
+        if lead <= 0.0 {
+            return *st;
+        }
+        // Any region: the dynamics do not depend on the region rows.
+        let (x, y) = (st.x, st.y);
+        let square = vec![
+            P2::new(x - 1e3, y - 1e3),
+            P2::new(x + 1e3, y - 1e3),
+            P2::new(x + 1e3, y + 1e3),
+            P2::new(x - 1e3, y + 1e3),
+        ];
+        let region = Region::new(0, square, vec![EdgeKind::Obstacle; 4], None);
+        let ctx = StepContext { t, state: st, previous: None };
+        let (ocp, _) = self.formulation.ocp(&ctx, &[&region], &F::Variant::default());
+        let (nx, nu) = (ocp.model.nx(), ocp.model.nu());
+        let mut xs: Vec<f64> = ocp.initial_state.iter().map(|v| v.unwrap_or(0.0)).collect();
+        let p = &ocp.phases[0].params;
+        let control = |s: f64| match &self.in_force {
+            Some((t0, plan)) if s - t0 <= plan.horizon() => plan.sample((s - t0).max(0.0)).1,
+            _ => vec![0.0; nu],
+        };
+        let f = |x: &[f64], u: &[f64]| {
+            let mut dx = vec![0.0; nx];
+            ocp.model.dynamics(x, u, p, &mut dx);
+            dx
+        };
+        let steps = (lead / 0.01).ceil().max(1.0) as usize;
+        let h = lead / steps as f64;
+        let add = |a: &[f64], b: &[f64], s: f64| a.iter().zip(b).map(|(p, q)| p + s * q).collect::<Vec<_>>();
+        for k in 0..steps {
+            let s = t + k as f64 * h;
+            let (u0, um, u1) = (control(s), control(s + 0.5 * h), control(s + h));
+            let k1 = f(&xs, &u0);
+            let k2 = f(&add(&xs, &k1, 0.5 * h), &um);
+            let k3 = f(&add(&xs, &k2, 0.5 * h), &um);
+            let k4 = f(&add(&xs, &k3, h), &u1);
+            for i in 0..nx {
+                xs[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        if xs.iter().any(|v| !v.is_finite()) {
+            return *st;
+        }
+        self.formulation.vehicle_state(&xs, st).unwrap_or(*st)
+    }
+}
+
+/// What the OCPs of one step left: their records, and the plans that solved.
+#[derive(Default)]
+struct StepLog {
+    records: Vec<SolveRecord>,
+    plans: Vec<Plan>,
 }
 
 /// One OCP of the run as JSON (state, regions, guess, result, status, residuals) in `dir`.
@@ -433,6 +591,45 @@ impl<F: Formulation> Controller for Nlmpc<F> {
         Some(self.formulation.steering_limit())
     }
 
+    /// Perceive the scan at the measured pose, predict the state at the time the plan takes
+    /// effect (the fixed latency, or with a measured one the last step's wall time), plan
+    /// from there; a step whose charged latency exceeds the execution horizon missed its
+    /// deadline: its plan is dropped and the rest of the plan in force is the step's plan.
+    fn step_delayed(&mut self, obs: &Observation, latency: Latency) -> DelayedStep {
+        let started = Instant::now();
+        let te = self.settings.execution;
+        let st = &obs.state;
+        let perception = self.perceive(obs.scan, Pose::new(st.x, st.y, st.psi));
+        let lead = match latency {
+            Latency::Fixed(l) => l,
+            Latency::Measured => self.last_wall.min(te),
+        };
+        let predicted = self.predict(obs.t, st, lead);
+        let origin = obs.t + lead;
+        let kept = (self.previous.clone(), self.in_force.clone());
+        let (mut plan, solves) = self.plan(origin, &predicted, &perception);
+        let wall = started.elapsed().as_secs_f64();
+        self.last_wall = wall;
+        let charged = match latency {
+            Latency::Fixed(l) => l,
+            Latency::Measured => wall,
+        };
+        let missed = charged > te + 1e-9;
+        if missed {
+            (self.previous, self.in_force) = kept;
+            plan = self.fallback(origin, &predicted, &format!("deadline missed ({charged:.3} s > T_e = {te:.2} s)"));
+            self.previous = Some(plan.clone());
+        }
+        let speed = (!plan.speed.is_empty()).then(|| plan.speed.clone());
+        let step = Step {
+            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed },
+            next: obs.t + te,
+            plan: Some(plan),
+            solves,
+        };
+        DelayedStep { step, origin, latency: charged, missed_deadline: missed }
+    }
+
     fn step(&mut self, obs: &Observation) -> Step {
         let st = &obs.state;
         let perception = self.perceive(obs.scan, Pose::new(st.x, st.y, st.psi));
@@ -444,5 +641,29 @@ impl<F: Formulation> Controller for Nlmpc<F> {
             plan: Some(plan),
             solves,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::characterize::Limits;
+    use crate::control::VehicleState;
+    use crate::mpc::constant_speed;
+    use crate::scenario::Scenario;
+
+    /// Without a plan in force the controls are zero: the Ch. 5 model from a straight,
+    /// unsteered state runs on at U_0 along its heading, 4 m in 0.2 s at 20 m/s.
+    #[test]
+    fn the_prediction_over_a_latency_runs_the_model_on_without_a_plan() {
+        let sc = Scenario::load("ch5-tc1").unwrap();
+        let mpc = constant_speed::Config::for_scenario(&sc, 20.0, 100.0, Limits::hmmwv()).controller(&sc, 100.0);
+        let st = VehicleState { x: 1.0, y: 2.0, psi: 0.3, u: 20.0, a_x: 0.5, ..Default::default() };
+        let p = mpc.predict(0.0, &st, 0.2);
+        assert!((p.x - (1.0 + 4.0 * 0.3f64.cos())).abs() < 1e-9, "{p:?}");
+        assert!((p.y - (2.0 + 4.0 * 0.3f64.sin())).abs() < 1e-9, "{p:?}");
+        assert_eq!((p.psi, p.v, p.r, p.delta), (0.3, 0.0, 0.0, 0.0));
+        // The speed and acceleration the model does not have are the measured ones.
+        assert_eq!((p.u, p.a_x), (20.0, 0.5));
+        assert_eq!(mpc.predict(0.0, &st, 0.0), st);
     }
 }

@@ -45,7 +45,7 @@ pub struct Job<V> {
 pub trait Formulation: Sync {
     type Model: OcpModel + Sync;
     /// What distinguishes the OCPs of one sequence (`()` when there is one OCP per sequence).
-    type Variant: Clone + Send + Sync + std::fmt::Debug;
+    type Variant: Clone + Send + Sync + std::fmt::Debug + Default;
 
     /// A short name, recorded in the run's summary.
     fn name(&self) -> &'static str;
@@ -71,6 +71,13 @@ pub trait Formulation: Sync {
     /// A short label of a variant for the OCP dump's file names ("" by default).
     fn variant_label(&self, _variant: &Self::Variant) -> String {
         String::new()
+    }
+
+    /// The vehicle state of the model state `x` (the inverse of the OCP's initial state), for
+    /// the prediction over a latency; components the model lacks come from `measured`. `None`
+    /// (the default): the formulation cannot say, and the driver plans from the measurement.
+    fn vehicle_state(&self, _x: &[f64], _measured: &VehicleState) -> Option<VehicleState> {
+        None
     }
 
     /// The commands and predictions of a solved plan at the command sample `sample`, from

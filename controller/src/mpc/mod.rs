@@ -17,6 +17,7 @@ pub mod formulation;
 
 pub use driver::{Aggregation, DriverSettings, Nlmpc};
 pub mod variable_speed;
+pub mod warm;
 
 pub use formulation::{Formulation, Job, PlanOutputs, StepContext};
 
@@ -54,6 +55,20 @@ impl Serialize for SolveStatus {
     }
 }
 
+/// Where an OCP's solve started.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStart {
+    /// From the formulation's guess.
+    #[default]
+    Cold,
+    /// From a plan of the previous step, shifted and mapped onto the sequence ([`warm`]).
+    Warm,
+    /// The warm solve failed and the OCP was solved again from the formulation's guess (the
+    /// record's iterations and time are both solves').
+    WarmThenCold,
+}
+
 /// What one OCP solve did (recorded for every OCP of every step).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SolveRecord {
@@ -67,6 +82,8 @@ pub struct SolveRecord {
     pub iterations: usize,
     /// Wall time of the solve [ms].
     pub solve_ms: f64,
+    /// Where the solve started.
+    pub start: SolveStart,
 }
 
 /// The plan chosen at one MPC step.

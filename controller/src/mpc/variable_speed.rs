@@ -437,6 +437,12 @@ impl Formulation for VariableSpeed {
         (ocp, guess)
     }
 
+    /// [x, y, psi, U, V, omega_z, delta_f, a_x] (6.11).
+    fn vehicle_state(&self, x: &[f64], _m: &crate::control::VehicleState) -> Option<crate::control::VehicleState> {
+        let &[x, y, psi, u, v, r, delta, a_x] = x else { return None };
+        Some(crate::control::VehicleState { x, y, psi, u, v, r, delta, a_x })
+    }
+
     fn outputs(&self, plan: &Plan, sample: f64, execution: f64) -> PlanOutputs {
         let v = self.settings.vehicle();
         let nsteps = (plan.horizon() / sample).floor() as usize;

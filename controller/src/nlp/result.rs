@@ -19,6 +19,13 @@ pub enum Status {
     NumericalFailure,
 }
 
+impl Status {
+    /// A point that may be used (`Converged` or `Acceptable`).
+    pub fn ok(&self) -> bool {
+        matches!(self, Self::Converged | Self::Acceptable)
+    }
+}
+
 /// Primal and dual starting point (e.g. the previous MPC solution).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct WarmStart {

@@ -155,8 +155,16 @@ impl Controller for ExhaustiveSearch {
             log::info!("t = {:.2} s: {f}", obs.t);
         }
         self.previous = Some((obs.t, (steering.clone(), path.clone())));
-        let solve =
-            SolveRecord { t: obs.t, terminal: 0, regions: leaves, status, objective, iterations: nodes, solve_ms };
+        let solve = SolveRecord {
+            t: obs.t,
+            terminal: 0,
+            regions: leaves,
+            status,
+            objective,
+            iterations: nodes,
+            solve_ms,
+            start: Default::default(),
+        };
         let plan = StepPlan {
             t: obs.t,
             path,

@@ -9,9 +9,9 @@ use super::geometry;
 use super::plant::{PlantConfig, PlantFmu, PlantInputs, PlantOutputs};
 use crate::characterize::Limits;
 use crate::control::speed_hold::SpeedHold;
-use crate::control::{Commands, Controller, Observation, VehicleState};
+use crate::control::{Commands, Controller, Latency, Observation, VehicleState};
 use crate::fmu::Fmu;
-use crate::mpc::{SolveRecord, StepPlan};
+use crate::mpc::{SolveRecord, SolveStart, StepPlan};
 use crate::scenario::Scenario;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
@@ -64,6 +64,11 @@ pub struct RunConfig {
     /// truck runs faster than its plan, turns harder than predicted and lifts a rear wheel
     /// (Ch. 6 test case 2: 5 of 5 seeds without, docs/results/ch6-results.md).
     pub pedal_feed_forward: Option<PedalFeedForward>,
+    /// The time a controller step takes in the run ([`Controller::step_delayed`]): the plant
+    /// keeps running the commands in force while the controller plans, and the new commands
+    /// take effect that long after the measurement. `None` (the default): the plant pauses
+    /// while the controller plans, and the commands take effect at the measurement.
+    pub latency: Option<Latency>,
 }
 
 /// The inverse pedal map of the feed-forward: at speed U, throttle t gives about
@@ -121,6 +126,7 @@ impl RunConfig {
             soft_load: limits.steering_limit.min_tire_load,
             heading_tolerance_deg: 10.0,
             pedal_feed_forward: Some(PedalFeedForward::from_limits(limits)),
+            latency: None,
         }
     }
 }
@@ -174,6 +180,12 @@ impl RunConfig {
         checks::lidar_range(self.lidar_range, "LIDAR range R_LIDAR")?;
         checks::time_limit(self.time_limit, "time limit")?;
         checks::safety_margin(self.scenario.params.safety_margin, self.lidar_range, "l_SM")?;
+        if let Some(Latency::Fixed(l)) = self.latency {
+            anyhow::ensure!(
+                l.is_finite() && (0.0..=10.0).contains(&l),
+                "latency {l} s: a fixed latency must be in [0, 10] s"
+            );
+        }
         Ok(())
     }
 }
@@ -283,7 +295,20 @@ pub struct Summary {
     pub median_solve_ms: f64,
     pub p95_solve_ms: f64,
     pub max_solve_ms: f64,
+    /// Solver iterations summed over every OCP, and the wall time of every solve summed [ms].
+    pub ocp_iterations: usize,
+    pub total_solve_ms: f64,
+    /// OCPs started from the previous step's plan, and of those the ones solved again cold.
+    pub warm_starts: usize,
+    pub warm_then_cold: usize,
     pub failsafe_count: usize,
+    /// The latency mode of the run (`None`: the plant paused while the controller planned).
+    pub latency: Option<Latency>,
+    /// The latencies charged [s] (mean and largest over the steps) and the steps that missed
+    /// their deadline (with a latency).
+    pub mean_latency: Option<f64>,
+    pub max_latency: Option<f64>,
+    pub missed_deadlines: usize,
     pub sim_time: f64,
     pub wall_time: f64,
     /// Simulated time over wall time (> 1: faster than real time).
@@ -390,6 +415,9 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
     let ended_by;
     let mut reached = None;
     let mut step_index = 0u64;
+    // Commands computed but not yet in force: (time they take effect, their origin, commands).
+    let mut pending: Option<(f64, f64, Commands)> = None;
+    let (mut latencies, mut missed) = (Vec::new(), 0usize);
     loop {
         let t = plant.time();
         let o = *plant.outputs();
@@ -402,12 +430,32 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
             if controller.wants_plant_state() {
                 controller.plant_state(plant.serialize().with_context(|| format!("plant state at t = {t:.2} s"))?);
             }
-            let step = controller.step(&Observation { t, state, scan: &scan });
-            commands = step.commands;
-            cmd_t0 = t;
+            let obs = Observation { t, state, scan: &scan };
+            let step = match cfg.latency {
+                None => {
+                    let step = controller.step(&obs);
+                    pending = Some((t, t, step.commands.clone()));
+                    step
+                }
+                Some(latency) => {
+                    let d = controller.step_delayed(&obs, latency);
+                    latencies.push(d.latency);
+                    if d.missed_deadline {
+                        missed += 1;
+                    } else {
+                        pending = Some((t + d.latency, d.origin, d.step.commands.clone()));
+                    }
+                    d.step
+                }
+            };
             next_step = step.next;
             plans.extend(step.plan);
             solves.extend(step.solves);
+        }
+        if pending.as_ref().is_some_and(|p| t >= p.0 - 1e-9) {
+            if let Some((_, origin, c)) = pending.take() {
+                (commands, cmd_t0) = (c, origin);
+            }
         }
         let (s, u_ref) = commands.at(t - cmd_t0);
         steer = s.unwrap_or(steer);
@@ -482,7 +530,15 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         median_solve_ms: percentile(&times, 0.5),
         p95_solve_ms: percentile(&times, 0.95),
         max_solve_ms: times.last().copied().unwrap_or(0.0),
+        ocp_iterations: solves.iter().map(|s| s.iterations).sum(),
+        total_solve_ms: times.iter().sum(),
+        warm_starts: solves.iter().filter(|s| s.start != SolveStart::Cold).count(),
+        warm_then_cold: solves.iter().filter(|s| s.start == SolveStart::WarmThenCold).count(),
         failsafe_count: plans.iter().filter(|p| p.failsafe.is_some()).count(),
+        latency: cfg.latency,
+        mean_latency: (!latencies.is_empty()).then(|| latencies.iter().sum::<f64>() / latencies.len() as f64),
+        max_latency: latencies.iter().copied().reduce(f64::max),
+        missed_deadlines: missed,
         sim_time,
         wall_time: wall,
         real_time_factor: sim_time / wall.max(1e-9),

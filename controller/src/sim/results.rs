@@ -236,10 +236,11 @@ pub fn write(res: &RunResult, cfg: &RunConfig, dir: &Path) -> Result<Vec<PathBuf
         "obstacles": obstacles,
     });
     put("scenario.json", serde_json::to_vec_pretty(&scenario)?)?;
-    let mut s = String::from("t [s],terminal_region,regions,status,objective,iterations,solve_ms [ms]\n");
+    let mut s = String::from("t [s],terminal_region,regions,status,objective,iterations,solve_ms [ms],start\n");
     for r in &res.solves {
+        let start = serde_json::to_value(r.start).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
         s.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{start}\n",
             r.t, r.terminal, r.regions, r.status, r.objective, r.iterations, r.solve_ms
         ));
     }
