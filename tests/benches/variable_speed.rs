@@ -1,7 +1,7 @@
 //! Benchmark (not a test): Chapter 6 test case 2 with the variable-speed NLMPC, the whole
 //! closed loop (plant FMU in pedal mode, LIDAR, perception, every OCP, PI speed controller),
-//! as the CLI runs it (1 s per-solve budget), with the SQP and with the interior point side
-//! by side. Reports the real-time factor (simulated / wall time; goal >= 10) and, per OCP,
+//! as the CLI runs it (1 s per-solve budget), with the SQP and with the interior point, each
+//! cold and warm started (`DriverSettings::warm_start`), side by side. Reports the real-time factor (simulated / wall time; goal >= 10) and, per OCP,
 //! the median / p95 / max solve time and the share solved within T_e = 0.5 s (the thesis:
 //! 64 % with partial C++, 30x slower than real time in the worst case).
 //!
@@ -27,22 +27,30 @@ fn main() {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!(
-        "| solver | outcome | sim [s] | wall [s] | x real time | OCPs | median / p95 / max solve [ms] | within T_e |"
+        "| solver | start | outcome | sim [s] | wall [s] | x real time | OCPs | iterations | median / p95 / max solve [ms] | within T_e |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
-    for solver in [NlpSolverKind::Sqp, NlpSolverKind::Ipm] {
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (solver, warm) in [
+        (NlpSolverKind::Sqp, false),
+        (NlpSolverKind::Sqp, true),
+        (NlpSolverKind::Ipm, false),
+        (NlpSolverKind::Ipm, true),
+    ] {
         let mut c = variable_speed::Config::for_scenario(&cfg.scenario, cfg.lidar_range, &limits);
         c.driver.nlp.solver = solver;
+        c.driver.warm_start = warm;
         let res = closed_loop::run(&fmu, &cfg, &mut c.controller(&cfg.scenario, cfg.lidar_range)).expect("run");
         let s = &res.summary;
         let within = res.solves.iter().filter(|r| r.solve_ms <= 1e3 * c.driver.execution).count();
         println!(
-            "| {solver:?} | {:?} | {:.2} | {:.2} | {:.2} | {} | {:.1} / {:.1} / {:.1} | {:.0} % |",
+            "| {solver:?} | {} | {:?} | {:.2} | {:.2} | {:.2} | {} | {} | {:.1} / {:.1} / {:.1} | {:.0} % |",
+            if warm { "warm" } else { "cold" },
             s.outcome,
             s.sim_time,
             s.wall_time,
             s.real_time_factor,
             s.ocp_count,
+            s.ocp_iterations,
             s.median_solve_ms,
             s.p95_solve_ms,
             s.max_solve_ms,
