@@ -129,6 +129,10 @@ pub struct RunArgs {
     /// is solved again cold.
     #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
     pub warm_start: Option<bool>,
+    /// Skip the OCPs whose objective's lower bound cannot beat the best objective already
+    /// solved at the step (on), or solve every OCP (off) [default: on].
+    #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
+    pub skip_bounded: Option<bool>,
     /// The time a controller step takes in the run: `measured` charges each step's wall time
     /// (not deterministic), SECONDS a fixed latency (deterministic). The plant keeps running
     /// the commands in force meanwhile; the new plan starts from the state predicted for the
@@ -383,6 +387,9 @@ fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()
     d.dump_ocp = args.dump_ocp.clone();
     if let Some(w) = args.warm_start {
         d.warm_start = w;
+    }
+    if let Some(k) = args.skip_bounded {
+        d.skip_bounded = k;
     }
     Ok(())
 }

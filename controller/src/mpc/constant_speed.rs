@@ -330,6 +330,32 @@ impl Formulation for ConstantSpeed {
         (ocp, guess)
     }
 
+    /// Without the target's box the cost (5.12)/(5.18) is s_f / s_0 plus terms that are never
+    /// negative (squares with weights >= 0), and the plan ends in the terminal region (its rows
+    /// hold at the end point), so J >= d / s_0 with d the target's distance from the terminal
+    /// region (s_f >= d, (5.14)). Less 0.1 m for the rows' tolerance (an `Acceptable` end); none for a
+    /// one-region sequence, whose rows the start state relaxes (`phase_rows`), or with the box.
+    fn objective_lower_bound(&self, ctx: &StepContext, seq: &[&Region], variant: &Terminal) -> f64 {
+        use crate::perception::geom::point_segment_distance;
+        let (tx, ty, _) = self.target;
+        if variant.in_box || seq.len() < 2 {
+            return f64::NEG_INFINITY;
+        }
+        let last = seq[seq.len() - 1];
+        let p = crate::perception::P2::new(tx, ty);
+        let n = last.vertices.len();
+        let d = if last.violation(p) <= 0.0 {
+            0.0
+        } else {
+            (0..n)
+                .map(|j| point_segment_distance(p, last.vertices[j], last.vertices[(j + 1) % n]))
+                .fold(f64::INFINITY, f64::min)
+        };
+        // s_0 as ConstantSpeedOcp::new computes it (5.13).
+        let s0 = (tx - ctx.state.x).hypot(ty - ctx.state.y).max(1e-3);
+        (d - 0.1).max(0.0) / s0
+    }
+
     /// [x, y, psi, V, omega_z, delta_f] (5.1); the speed is U_0's, the measured one kept.
     fn vehicle_state(&self, x: &[f64], m: &crate::control::VehicleState) -> Option<crate::control::VehicleState> {
         let &[x, y, psi, v, r, delta] = x else { return None };

@@ -13,7 +13,7 @@ use crate::perception::{
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -69,6 +69,15 @@ pub struct DriverSettings {
     /// only).
     #[serde(default)]
     pub warm_retry_infeasible: bool,
+    /// Solve a step's OCPs in the order of their objective's lower bound
+    /// ([`Formulation::objective_lower_bound`]) and skip those whose bound is no better than
+    /// the best objective solved so far: they cannot be the step's plan (default on).
+    #[serde(default = "yes")]
+    pub skip_bounded: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for DriverSettings {
@@ -84,6 +93,7 @@ impl Default for DriverSettings {
             dump_ocp: None,
             warm_start: false,
             warm_retry_infeasible: false,
+            skip_bounded: true,
         }
     }
 }
@@ -349,16 +359,38 @@ impl<F: Formulation> Nlmpc<F> {
         } else {
             self.settings.threads
         };
+        let bounds: Vec<f64> = jobs
+            .iter()
+            .map(|j| {
+                if !self.settings.skip_bounded {
+                    return f64::NEG_INFINITY;
+                }
+                let regions: Vec<_> = j.sequence.regions.iter().map(|&ri| &sr.regions[ri]).collect();
+                self.formulation.objective_lower_bound(&ctx, &regions, &j.variant)
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..jobs.len()).collect();
+        order.sort_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
+        let best_objective = AtomicU64::new(f64::INFINITY.to_bits());
         let next = AtomicUsize::new(0);
         let results: Vec<Mutex<Option<Solved>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
         std::thread::scope(|s| {
             for _ in 0..threads.min(jobs.len()).max(1) {
                 s.spawn(|| loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= jobs.len() {
-                        break;
-                    }
-                    let r = self.solve_one(t, state, sr, &jobs[i]);
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = order.get(k) else { break };
+                    let best = f64::from_bits(best_objective.load(Ordering::Acquire));
+                    let r = if bounds[i] >= best {
+                        self.skipped(t, &jobs[i], bounds[i], best)
+                    } else {
+                        let r = self.solve_one(t, state, sr, &jobs[i]);
+                        if r.ok() {
+                            let _ = best_objective.fetch_update(Ordering::AcqRel, Ordering::Acquire, |b| {
+                                (r.record.objective < f64::from_bits(b)).then_some(r.record.objective.to_bits())
+                            });
+                        }
+                        r
+                    };
                     *results[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
                 });
             }
@@ -381,6 +413,27 @@ impl<F: Formulation> Nlmpc<F> {
             }
         }
         (best, infeasible)
+    }
+
+    /// The record of a job not solved because its bound cannot beat `best`.
+    fn skipped(&self, t: f64, job: &Job<F::Variant>, bound: f64, best: f64) -> Solved {
+        Solved {
+            record: SolveRecord {
+                t,
+                terminal: job.sequence.terminal,
+                regions: job.sequence.regions.len(),
+                status: SolveStatus::Skipped { bound, best },
+                objective: f64::INFINITY,
+                iterations: 0,
+                solve_ms: 0.0,
+                start: SolveStart::Cold,
+            },
+            infeasible_violation: None,
+            path: Vec::new(),
+            outputs: PlanOutputs::default(),
+            horizon: 0.0,
+            plan: None,
+        }
     }
 
     fn solve_one(&self, t: f64, st: &VehicleState, sr: &SafeRegion, job: &Job<F::Variant>) -> Solved {

@@ -73,6 +73,13 @@ pub trait Formulation: Sync {
         String::new()
     }
 
+    /// A lower bound of the objective of every feasible point of the OCP over `regions` in
+    /// `variant`: a sequence whose bound is no better than the best objective already solved
+    /// at the step cannot win and is not solved. Default: none (-inf).
+    fn objective_lower_bound(&self, _ctx: &StepContext, _regions: &[&Region], _variant: &Self::Variant) -> f64 {
+        f64::NEG_INFINITY
+    }
+
     /// The vehicle state of the model state `x` (the inverse of the OCP's initial state), for
     /// the prediction over a latency; components the model lacks come from `measured`. `None`
     /// (the default): the formulation cannot say, and the driver plans from the measurement.

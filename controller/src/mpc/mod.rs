@@ -31,6 +31,12 @@ pub enum SolveStatus {
     Solved(Status),
     /// The OCP could not be transcribed or its guess not placed (the message says why).
     NotSolved(String),
+    /// Not solved: a lower bound of its objective was no better than the best objective
+    /// already solved at the step ([`Formulation::objective_lower_bound`]).
+    Skipped {
+        bound: f64,
+        best: f64,
+    },
 }
 
 impl SolveStatus {
@@ -45,6 +51,7 @@ impl fmt::Display for SolveStatus {
         match self {
             Self::Solved(s) => write!(f, "{s:?}"),
             Self::NotSolved(why) => f.write_str(why),
+            Self::Skipped { bound, best } => write!(f, "Skipped (bound {bound:.5} >= best {best:.5})"),
         }
     }
 }

@@ -11,7 +11,7 @@ use crate::characterize::Limits;
 use crate::control::speed_hold::SpeedHold;
 use crate::control::{Commands, Controller, Latency, Observation, VehicleState};
 use crate::fmu::Fmu;
-use crate::mpc::{SolveRecord, SolveStart, StepPlan};
+use crate::mpc::{SolveRecord, SolveStart, SolveStatus, StepPlan};
 use crate::scenario::Scenario;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
@@ -291,7 +291,9 @@ pub struct Summary {
     pub heading_error_deg: Option<f64>,
     pub max_abs_steering_deg: f64,
     pub mpc_steps: usize,
+    /// OCPs solved, and those skipped by their objective's lower bound.
     pub ocp_count: usize,
+    pub skipped_ocps: usize,
     pub median_solve_ms: f64,
     pub p95_solve_ms: f64,
     pub max_solve_ms: f64,
@@ -495,7 +497,10 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
     let last = samples.last().map(|s| s.out).unwrap_or_default();
     let heading_error_deg = target.2.filter(|_| reached.is_some()).map(|h| wrap(last.psi - h).abs().to_degrees());
     let outcome = cfg.outcome(ended_by, min_clear, min_load, heading_error_deg);
-    let mut times: Vec<f64> = solves.iter().map(|s| s.solve_ms).collect();
+    // OCPs skipped by their bound are counted apart, not as solves.
+    let skipped = solves.iter().filter(|s| matches!(s.status, SolveStatus::Skipped { .. })).count();
+    let mut times: Vec<f64> =
+        solves.iter().filter(|s| !matches!(s.status, SolveStatus::Skipped { .. })).map(|s| s.solve_ms).collect();
     times.sort_by(f64::total_cmp);
     let sim_time = samples.last().map(|s| s.t).unwrap_or(0.0);
     let summary = Summary {
@@ -526,7 +531,8 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         heading_error_deg,
         max_abs_steering_deg: samples.iter().map(|s| s.steering.abs()).fold(0.0, f64::max).to_degrees(),
         mpc_steps: plans.len(),
-        ocp_count: solves.len(),
+        ocp_count: solves.len() - skipped,
+        skipped_ocps: skipped,
         median_solve_ms: percentile(&times, 0.5),
         p95_solve_ms: percentile(&times, 0.95),
         max_solve_ms: times.last().copied().unwrap_or(0.0),
