@@ -107,6 +107,37 @@ fn warm_spec<M: OcpModel + Serialize + Clone>(
     Ok(v)
 }
 
+/// The MPC's own warm start (`DriverSettings::warm_start`): the Ch. 5 corridor problem solved
+/// cold by the interior point, its initial state moved to that solution's state at
+/// T_e = 0.33 s (Table 5.2 at 20 m/s with 100 m), and the solution shifted by T_e and mapped
+/// onto the same sequence (`agv::mpc::warm::map_plan`). Primal only, as the MPC starts: every
+/// solver (IPOPT too) from that point, without multipliers.
+fn mapped_spec(repeats: usize, sqp: &SqpSettings, ipm: &IpmSettings) -> Result<Value> {
+    use agv::perception::{EdgeKind, Region, P2};
+    let p = agv::mpc::constant_speed::corridor_problem();
+    let tr = Transcription::new(p.ocp.clone()).context("transcribing the corridor problem")?;
+    let x0 = tr.initial_point(&p.guess).context("corridor guess")?;
+    let cold = IpmSolver::new(ipm.clone()).solve(&tr, &WarmStart { x: x0, ..Default::default() });
+    let plan = tr.plan(&cold.x);
+    let te = 0.33;
+    let moved = plan.sample(te).0;
+    let mut ocp = p.ocp.clone();
+    ocp.initial_state = moved.iter().map(|&v| Some(v)).collect();
+    let regions: Vec<Region> = catalog::ch5_regions()
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            Region::new(i, v.iter().map(|&(x, y)| P2::new(x, y)).collect(), vec![EdgeKind::Obstacle; v.len()], None)
+        })
+        .collect();
+    let refs: Vec<&Region> = regions.iter().collect();
+    let min_phase = ocp.phases.iter().map(|p| p.duration.0).fold(0.0, f64::max) + 0.01;
+    let m = agv::mpc::warm::map_plan(&plan, te, &moved, &refs, ocp.horizon, min_phase)
+        .context("mapping the corridor solution")?;
+    let problem = Problem { name: "ch5_mpc_3region_mapped".into(), ocp, guess: m.guess, objective: None };
+    spec("constant_speed", problem, repeats, sqp, ipm)
+}
+
 /// The interior point analysing its KKT matrix in every solve, as IPOPT (through CasADi)
 /// analyses its own in every call: the repeated solves are then alike on both sides. (An MPC
 /// keeps the analysis per pattern, `KktCache`; `cargo bench -p controller --bench ocp` has
@@ -270,6 +301,7 @@ fn main() -> Result<()> {
         repeats,
         &ipm,
     )?);
+    specs.push(mapped_spec(repeats, &settings, &ipm)?);
     for (i, s) in specs.iter().enumerate() {
         let path = out.join(format!("{i:02}_{}.json", s["name"].as_str().unwrap_or("problem")));
         std::fs::write(&path, serde_json::to_string(s)?)?;
