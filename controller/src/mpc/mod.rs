@@ -17,6 +17,7 @@ pub mod formulation;
 
 pub use driver::{Aggregation, DriverSettings, Nlmpc};
 pub mod variable_speed;
+pub mod warm;
 
 pub use formulation::{Formulation, Job, PlanOutputs, StepContext};
 
@@ -30,6 +31,12 @@ pub enum SolveStatus {
     Solved(Status),
     /// The OCP could not be transcribed or its guess not placed (the message says why).
     NotSolved(String),
+    /// Not solved: a lower bound of its objective was no better than the best objective
+    /// already solved at the step ([`Formulation::objective_lower_bound`]).
+    Skipped {
+        bound: f64,
+        best: f64,
+    },
 }
 
 impl SolveStatus {
@@ -44,6 +51,7 @@ impl fmt::Display for SolveStatus {
         match self {
             Self::Solved(s) => write!(f, "{s:?}"),
             Self::NotSolved(why) => f.write_str(why),
+            Self::Skipped { bound, best } => write!(f, "Skipped (bound {bound:.5} >= best {best:.5})"),
         }
     }
 }
@@ -52,6 +60,20 @@ impl Serialize for SolveStatus {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(self)
     }
+}
+
+/// Where an OCP's solve started.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStart {
+    /// From the formulation's guess.
+    #[default]
+    Cold,
+    /// From a plan of the previous step, shifted and mapped onto the sequence ([`warm`]).
+    Warm,
+    /// The warm solve failed and the OCP was solved again from the formulation's guess (the
+    /// record's iterations and time are both solves').
+    WarmThenCold,
 }
 
 /// What one OCP solve did (recorded for every OCP of every step).
@@ -67,6 +89,8 @@ pub struct SolveRecord {
     pub iterations: usize,
     /// Wall time of the solve [ms].
     pub solve_ms: f64,
+    /// Where the solve started.
+    pub start: SolveStart,
 }
 
 /// The plan chosen at one MPC step.
