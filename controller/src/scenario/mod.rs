@@ -59,6 +59,7 @@
 
 use crate::control::ControllerKind;
 pub mod checks;
+pub mod random;
 pub mod shape;
 
 use crate::perception::{
