@@ -8,6 +8,7 @@
 //! controllers; [`report`] draws the figures; [`cli`] is the `agv` command line.
 
 pub mod ad;
+pub mod batch;
 pub mod characterize;
 pub mod cli;
 pub mod control;
@@ -16,6 +17,7 @@ pub mod models;
 pub mod mpc;
 pub mod nlp;
 pub mod ocp;
+pub mod oracle;
 pub mod perception;
 pub mod report;
 pub mod scenario;

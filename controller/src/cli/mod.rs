@@ -39,11 +39,13 @@ pub enum Command {
     Scan(scan::ScanArgs),
     /// List the built-in scenarios.
     Scenarios(scenarios::ScenariosArgs),
+    /// Scenario tools (`random`: a random obstacle field).
+    Scenario(scenarios::ScenarioArgs),
     /// Characterise the plant FMU as the thesis does and write the vehicle limits.
     Characterize(characterize::CharacterizeArgs),
     /// Draw the standard figure of a time-series CSV as SVG.
     Plot(plot::PlotArgs),
-    /// Run a study of the thesis (`fidelity`: Ch. 3).
+    /// Run a study (`fidelity`: Ch. 3; `random-fields`; `merge`: the tables of sharded runs).
     Study(study::StudyArgs),
 }
 
@@ -79,6 +81,7 @@ pub fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Scan(args) => scan::run(&args, cli.quiet).map(|()| 0),
         Command::Run(args) => run::run(args),
         Command::Scenarios(args) => scenarios::run(&args).map(|()| 0),
-        Command::Study(args) => study::run(args),
+        Command::Scenario(args) => scenarios::run_scenario(&args).map(|()| 0),
+        Command::Study(args) => study::run(args, cli.quiet),
     }
 }

@@ -230,7 +230,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
 }
 
 /// The constant-speed NLMPC (Ch. 5) with the flags applied.
-fn constant_speed_controller(
+pub(crate) fn constant_speed_controller(
     args: &RunArgs,
     cfg: &closed_loop::RunConfig,
     limits: &Limits,
@@ -290,7 +290,7 @@ fn constant_speed_controller(
 
 /// The variable-speed NLMPC (Ch. 6) with the flags applied; the flags of the Ch. 5 cost and
 /// model are refused.
-fn variable_speed_controller(
+pub(crate) fn variable_speed_controller(
     args: &RunArgs,
     cfg: &closed_loop::RunConfig,
     limits: &Limits,

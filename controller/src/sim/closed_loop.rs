@@ -64,6 +64,20 @@ pub struct RunConfig {
     /// truck runs faster than its plan, turns harder than predicted and lifts a rear wheel
     /// (Ch. 6 test case 2: 5 of 5 seeds without, docs/results/ch6-results.md).
     pub pedal_feed_forward: Option<PedalFeedForward>,
+    /// Wall-time budget of the whole run [s]: past it, the run stops with the error
+    /// [`OverWallBudget`] instead of going on (batch studies: a run is bounded, never a hang).
+    /// `None` (the default): unbounded.
+    pub wall_budget: Option<f64>,
+}
+
+/// The error of a run stopped by its wall-time budget ([`RunConfig::wall_budget`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the run exceeded its wall-time budget of {budget} s at simulated time {sim_time:.2} s")]
+pub struct OverWallBudget {
+    /// The budget [s].
+    pub budget: f64,
+    /// Simulated time reached [s].
+    pub sim_time: f64,
 }
 
 /// The inverse pedal map of the feed-forward: at speed U, throttle t gives about
@@ -121,6 +135,7 @@ impl RunConfig {
             soft_load: limits.steering_limit.min_tire_load,
             heading_tolerance_deg: 10.0,
             pedal_feed_forward: Some(PedalFeedForward::from_limits(limits)),
+            wall_budget: None,
         }
     }
 }
@@ -393,6 +408,11 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
     loop {
         let t = plant.time();
         let o = *plant.outputs();
+        if let Some(budget) = cfg.wall_budget {
+            if started.elapsed().as_secs_f64() > budget {
+                return Err(OverWallBudget { budget, sim_time: t }.into());
+            }
+        }
         if t >= next_step - 1e-9 {
             lidar.seed = sc.lidar.seed.wrapping_add(step_index);
             step_index += 1;
