@@ -48,12 +48,17 @@ pub struct OracleSettings {
     pub margin: f64,
     /// Expansions before the search gives up (the verdict is then `undecided`).
     pub max_expansions: usize,
+    /// Weight of the heuristic (1: A*, the shortest path; above 1: a path found sooner). The
+    /// question is whether a path exists, so any weight keeps the verdict: with no path every
+    /// reachable cell is expanded whatever the order.
+    pub heuristic_weight: f64,
 }
 
 impl OracleSettings {
     /// Defaults at speed `u`: delta_max(u) from `limits`, gamma_max 10 deg/s, 0.2 s
     /// primitives checked every 0.05 s, 1 m x 1 m x 5 deg cells (delta merged per
-    /// gamma_max x primitive = 2 deg), sigma 5 m, a 20 m margin, 400 000 expansions.
+    /// gamma_max x primitive = 2 deg), sigma 5 m, a 20 m margin, 400 000 expansions, the
+    /// heuristic weighted 3.
     pub fn new(u: f64, limits: &Limits) -> Self {
         Self {
             speed: u,
@@ -68,6 +73,7 @@ impl OracleSettings {
             heading_tolerance: 10f64.to_radians(),
             margin: 20.0,
             max_expansions: 400_000,
+            heuristic_weight: 3.0,
         }
     }
 }
@@ -240,7 +246,7 @@ pub fn search(sc: &Scenario, s: &OracleSettings) -> OracleResult {
     let mut open = BinaryHeap::new();
     let mut seen: HashSet<(i64, i64, i64, i64)> = HashSet::new();
     seen.insert(key(&x0));
-    open.push(Open(heuristic(&x0), 0));
+    open.push(Open(s.heuristic_weight * heuristic(&x0), 0));
     let substeps = (s.primitive / s.substep).round().max(1.0) as usize;
     let h = s.primitive / substeps as f64;
     let mut expansions = 0;
@@ -265,7 +271,7 @@ pub fn search(sc: &Scenario, s: &OracleSettings) -> OracleResult {
             if seen.insert(key(&y)) {
                 nodes.push(Node { state: y, steps: steps + 1, parent: i });
                 let g = (steps + 1) as f64 * s.primitive;
-                open.push(Open(g + heuristic(&y), nodes.len() - 1));
+                open.push(Open(g + s.heuristic_weight * heuristic(&y), nodes.len() - 1));
             }
         }
     }

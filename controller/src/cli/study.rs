@@ -322,15 +322,17 @@ fn field_run(
     cfg.validate()?;
     // The oracle first with the soft distance; a path that keeps it also avoids contact.
     os.clearance = cfg.soft_distance;
+    let started = std::time::Instant::now();
     let soft = oracle::search(&sc, &os);
     let contact = if soft.verdict == Verdict::Path {
         soft.clone()
     } else {
         oracle::search(&sc, &OracleSettings { clearance: 0.0, ..os.clone() })
     };
+    let oracle_wall = started.elapsed().as_secs_f64();
     write(
         &ctx.dir.join("oracle.json"),
-        serde_json::to_vec_pretty(&serde_json::json!({ "contact": contact, "soft": soft }))?,
+        serde_json::to_vec_pretty(&serde_json::json!({ "contact": contact, "soft": soft, "wall_time": oracle_wall }))?,
     )?;
     let summary = random_fields::OracleSummary { speed: os.speed, contact: contact.verdict, soft: soft.verdict };
     let obstacles = sc.obstacles.len() - study.field.wall_obstacles().len();
