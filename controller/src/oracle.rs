@@ -9,7 +9,7 @@
 //! The search is resolution-complete, not complete: states are merged per cell of
 //! (x, y, psi, delta) ([`OracleSettings`]), so "no path" means no path made of these
 //! primitives was found at this resolution inside the search area (the bounding box of the
-//! start, the target and the obstacles, widened by `margin`). `docs/oracle.md` has the
+//! start, the target and the obstacles, widened by `margin`). `docs/random-fields.md` has the
 //! resolution and the limits.
 
 use crate::characterize::Limits;

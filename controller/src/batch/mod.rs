@@ -375,7 +375,7 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<(Record, PathBuf)>> {
             all.push((rec, path));
         }
     }
-    all.sort_by(|a, b| a.0.index.cmp(&b.0.index));
+    all.sort_by_key(|a| a.0.index);
     let mut out: Vec<(Record, PathBuf)> = Vec::with_capacity(all.len());
     for (rec, path) in all {
         if let Some((prev, prev_path)) = out.last() {
