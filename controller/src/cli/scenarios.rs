@@ -61,6 +61,32 @@ pub enum ScenarioCommand {
     /// Write a random obstacle field (convex obstacles in a walled corridor from the start at
     /// the origin, heading +y, to the target at (0, length)) as a scenario TOML.
     Random(RandomArgs),
+    /// Ask the full-knowledge oracle whether a scenario can be driven at constant speed:
+    /// prints the verdict, the expansions, and the path's duration and least body clearance.
+    Oracle(OracleArgs),
+}
+
+/// Arguments of `agv scenario oracle`.
+#[derive(Debug, Clone, Args)]
+pub struct OracleArgs {
+    /// Built-in scenario name or a scenario TOML file.
+    #[arg(long)]
+    pub scenario: String,
+    /// Constant speed U [m/s] [default: the scenario's start speed].
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Least body clearance the path must keep [m] (0: no contact).
+    #[arg(long, default_value_t = 0.0)]
+    pub clearance: f64,
+    /// Steering limit [deg] [default: delta_max(U) of the characterised plant].
+    #[arg(long)]
+    pub delta_max_deg: Option<f64>,
+    /// Steering-rate limit [deg/s].
+    #[arg(long, default_value_t = 10.0)]
+    pub rate_max_deg: f64,
+    /// Write the result with its path as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 /// The parameters of a random field; each unset one keeps its default (shown), documented
@@ -152,6 +178,38 @@ pub fn run_scenario(args: &ScenarioArgs) -> anyhow::Result<()> {
                 std::io::stdout().lock().write_all(text.as_bytes())?;
             } else {
                 std::fs::write(&a.output, text).with_context(|| format!("cannot write {}", a.output.display()))?;
+            }
+            Ok(())
+        }
+        ScenarioCommand::Oracle(a) => {
+            use crate::scenario::checks;
+            let sc = Scenario::load(&a.scenario)?;
+            let u = checks::speed(a.speed.unwrap_or(sc.start.speed), "--speed")?;
+            let mut s = crate::oracle::OracleSettings::new(u, crate::characterize::Limits::hmmwv());
+            s.clearance = checks::non_negative(a.clearance, "--clearance", "m")?;
+            if let Some(d) = a.delta_max_deg {
+                anyhow::ensure!(d > 0.0 && d <= 45.0, "--delta-max-deg {d}: must be in (0, 45] deg");
+                s.delta_max = d.to_radians();
+            }
+            s.rate_max = checks::positive(a.rate_max_deg, "--rate-max-deg", "deg/s")?.to_radians();
+            let r = crate::oracle::search(&sc, &s);
+            let mut out = std::io::stdout().lock();
+            writeln!(
+                out,
+                "{}: {:?} at {u} m/s (delta_max {:.2} deg, clearance {} m) after {} expansions{}",
+                sc.name,
+                r.verdict,
+                s.delta_max.to_degrees(),
+                s.clearance,
+                r.expansions,
+                match (r.path_time, r.path_clearance) {
+                    (Some(t), Some(c)) => format!("; path of {t:.1} s, least body clearance {c:.2} m"),
+                    _ => String::new(),
+                }
+            )?;
+            if let Some(p) = &a.json {
+                std::fs::write(p, serde_json::to_vec_pretty(&r)?)
+                    .with_context(|| format!("cannot write {}", p.display()))?;
             }
             Ok(())
         }
