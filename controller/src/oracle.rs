@@ -192,7 +192,7 @@ pub fn search(sc: &Scenario, s: &OracleSettings) -> OracleResult {
     let world = World::new(sc, s.margin);
     let model = ConstantSpeed2Dof::new(s.speed);
     let start = sc.start_pose();
-    let target = (sc.target.x, sc.target.y, sc.target.psi_deg.map(f64::to_radians));
+    let target = sc.target_point();
     let delta_bin = (s.rate_max * s.primitive).max(1e-6);
     let key = |x: &[f64; 6]| {
         let psi = crate::perception::geom::wrap_pi(x[2]);

@@ -179,7 +179,7 @@ impl Config {
     /// The controller for `scenario` (its target and perception parameters) with LIDAR range
     /// `r_lidar`.
     pub fn controller(&self, scenario: &Scenario, r_lidar: f64) -> Nlmpc<ConstantSpeed> {
-        let target = (scenario.target.x, scenario.target.y, scenario.target.psi_deg.map(f64::to_radians));
+        let target = scenario.target_point();
         let formulation = ConstantSpeed { settings: self.ocp.clone(), target, r_lidar };
         Nlmpc::new(formulation, self.driver.clone(), scenario.perception_params())
     }

@@ -376,6 +376,11 @@ impl Scenario {
         Pose::new(self.start.x, self.start.y, self.start.psi_deg.to_radians())
     }
 
+    /// Target position [m] and passing direction [rad], if it has one.
+    pub fn target_point(&self) -> (f64, f64, Option<f64>) {
+        (self.target.x, self.target.y, self.target.psi_deg.map(f64::to_radians))
+    }
+
     pub fn obstacle_polygons(&self) -> Vec<Vec<P2>> {
         self.obstacles.iter().filter_map(|o| o.to_polygon().ok()).collect()
     }

@@ -420,7 +420,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         },
     )?;
     let mut low = LowLevelLoop::new(cfg.low_level, cfg.speed);
-    let target = (sc.target.x, sc.target.y, sc.target.psi_deg.map(f64::to_radians));
+    let target = sc.target_point();
     let field = sc.field();
     let obstacles: Vec<Vec<(f64, f64)>> =
         sc.obstacle_polygons().iter().map(|p| p.iter().map(|q| (q.x, q.y)).collect()).collect();
