@@ -2,6 +2,9 @@
 //! Latin-hypercube design of Sec. 7.2 over them.
 
 pub mod lhd;
+pub mod params;
+
+pub use params::{thesis_worst_case, ParamSet, THESIS_WORST_CASES};
 
 /// One uncertain parameter of Table 7.1: uniform within nominal (1 +- bound).
 #[derive(Clone, Copy, Debug, PartialEq)]
