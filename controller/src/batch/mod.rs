@@ -18,6 +18,7 @@
 //! on resume. `docs/batch.md` documents the layout, sharding and cluster scripts.
 
 pub mod random_fields;
+pub mod robustness;
 
 use anyhow::{bail, ensure, Context, Result};
 use serde::{Deserialize, Serialize};

@@ -6,6 +6,7 @@
 pub mod characterize;
 pub mod fmu;
 pub mod plot;
+pub mod robustness;
 pub mod run;
 pub mod scan;
 pub mod scenarios;
@@ -30,6 +31,7 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once per process
 pub enum Command {
     /// Inspect and run FMI 2.0 Co-Simulation FMUs.
     Fmu(fmu::FmuArgs),

@@ -145,6 +145,22 @@ pub struct RunArgs {
     /// plan in force [default: none, the plant pauses while the controller plans].
     #[arg(long, value_name = "measured|SECONDS", value_parser = parse_latency)]
     pub latency: Option<crate::control::Latency>,
+    /// Robust controller: the formulation of Ch. 7, MPC0 (nominal), MPC1 (S1), MPC2 (S2),
+    /// MPC3 (double worst case) or MPC4 (MPC3 with the load constraints on S1 too).
+    #[arg(long, value_enum, default_value_t = crate::ocp::robust::RobustKind::Mpc4)]
+    pub formulation: crate::ocp::robust::RobustKind,
+    /// Robust controller: the "stiffest"-trajectory parameter set p_traj (a name S0-S6, twelve
+    /// factors in Table 7.1's order separated by commas, or a .json file) [default: S1].
+    #[arg(long, value_name = "SET")]
+    pub traj_set: Option<crate::robust::ParamSet>,
+    /// Robust controller: the smallest-load parameter set p_load [default: S2].
+    #[arg(long, value_name = "SET")]
+    pub load_set: Option<crate::robust::ParamSet>,
+    /// The plant's uncertain parameters (Table 7.1) as a set: a name S0-S6, twelve factors
+    /// separated by commas, or a .json file; applied through the FMU's parameters and
+    /// recorded in summary.json [default: S0, the nominal plant].
+    #[arg(long, value_name = "SET")]
+    pub plant_set: Option<crate::robust::ParamSet>,
     /// Write every OCP the MPC solves as JSON into DIR (vehicle state, the region sequence's
     /// polygons, the initial guess, the result, the solver status and residuals).
     #[arg(long, value_name = "DIR")]
@@ -182,8 +198,31 @@ Limits (file and flags alike): speed 5-40 m/s; LIDAR range 20-500 m; time limit 
 3600 s; target at most 5 km from the start, coordinates within 10 km; T_p,max 0.5-100 s;
 T_e from 0.01 s to T_p,max; target box in (0, 5] m.";
 
+/// What `agv run`'s flags set up: an NLMPC run, or the exhaustive-search controller's
+/// (which `study::run_exhaustive` runs).
+pub(crate) enum Setup {
+    Mpc(Box<closed_loop::RunConfig>, Box<dyn Controller>),
+    Exhaustive(Box<Scenario>, Box<Limits>),
+}
+
 /// Run `agv run`; the exit status of its outcome ([`exit_code`]).
 pub fn run(args: RunArgs) -> Result<u8> {
+    let (cfg, mut controller) = match setup(&args)? {
+        Setup::Exhaustive(scenario, limits) => return study::run_exhaustive(&args, *scenario, &limits),
+        Setup::Mpc(cfg, controller) => (cfg, controller),
+    };
+    let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range))
+    });
+    let res = closed_loop::run(&fmu, &cfg, controller.as_mut())?;
+    results::write(&res, &cfg, &out)?;
+    report(&res.summary, &out)
+}
+
+/// The scenario, the run's configuration and the controller of `agv run`'s flags, every
+/// setting checked (before any FMU is opened).
+pub(crate) fn setup(args: &RunArgs) -> Result<Setup> {
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.lidar_seed {
         scenario.lidar.seed = seed;
@@ -211,7 +250,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
         );
     }
     if kind == ControllerKind::ExhaustiveSearch {
-        return study::run_exhaustive(&args, scenario, &limits);
+        return Ok(Setup::Exhaustive(Box::new(scenario), Box::new(limits)));
     }
     let mut cfg = closed_loop::RunConfig::new(scenario, args.speed, args.lidar_range, &limits);
     cfg.low_level = args.low_level.or(cfg.scenario.low_level).unwrap_or_default();
@@ -224,9 +263,17 @@ pub fn run(args: RunArgs) -> Result<u8> {
         cfg.time_limit = checks::time_limit(t, "--time-limit")?;
     }
     cfg.latency = args.latency;
-    let mut controller: Box<dyn Controller> = match kind {
-        ControllerKind::ConstantSpeed => Box::new(constant_speed_controller(&args, &cfg, &limits)?),
-        ControllerKind::VariableSpeed => Box::new(variable_speed_controller(&args, &cfg, &limits)?),
+    if let Some(set) = &args.plant_set {
+        cfg.plant_params = set.fmi_params();
+    }
+    if kind == ControllerKind::Robust {
+        // Ch. 7 counts a plant load below F_z,threshold as a soft lift-off (Sec. 7.2).
+        cfg.soft_load = args.fz_threshold.unwrap_or(1000.0);
+    }
+    let controller: Box<dyn Controller> = match kind {
+        ControllerKind::ConstantSpeed => Box::new(constant_speed_controller(args, &cfg, &limits)?),
+        ControllerKind::VariableSpeed => Box::new(variable_speed_controller(args, &cfg, &limits)?),
+        ControllerKind::Robust => Box::new(robust_controller(args, &cfg, &limits)?),
         other => anyhow::bail!(
             "scenario {} is for the {} controller, which agv does not have yet; \
              `--controller constant-speed` runs the Chapter 5 NLMPC on it",
@@ -236,13 +283,11 @@ pub fn run(args: RunArgs) -> Result<u8> {
     };
     // The settings together (the scenario's safety margin against --lidar-range).
     cfg.validate()?;
-    let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
-    let out = args.out.unwrap_or_else(|| {
-        PathBuf::from(format!("results/run/{}-{}ms-{}m", cfg.scenario.name, cfg.speed, cfg.lidar_range))
-    });
-    let res = closed_loop::run(&fmu, &cfg, controller.as_mut())?;
-    results::write(&res, &cfg, &out)?;
-    let s = &res.summary;
+    Ok(Setup::Mpc(Box::new(cfg), controller))
+}
+
+/// Print a run's summary line and where its files are; the exit status of its outcome.
+fn report(s: &closed_loop::Summary, out: &std::path::Path) -> Result<u8> {
     // Written, not printed: a closed pipe (`agv run ... | head -1`) is an error `main` ignores,
     // not a panic.
     let mut stdout = std::io::stdout().lock();
@@ -320,6 +365,33 @@ pub(crate) fn constant_speed_controller(
     Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
 }
 
+/// The robust NLMPC (Ch. 7) with the flags applied: the variable-speed controller's flags,
+/// the formulation and its parameter sets.
+pub(crate) fn robust_controller(
+    args: &RunArgs,
+    cfg: &closed_loop::RunConfig,
+    limits: &Limits,
+) -> Result<crate::mpc::Nlmpc<crate::mpc::robust::Robust>> {
+    let base = variable_speed_config(args, cfg, limits)?;
+    let mut rs = crate::mpc::robust::RobustSettings::thesis(args.formulation);
+    if let Some(s) = args.traj_set {
+        rs.traj_set = s;
+    }
+    if let Some(s) = args.load_set {
+        rs.load_set = s;
+    }
+    let mpc = crate::mpc::robust::Config { base, robust: rs };
+    mpc.validate()?;
+    log::info!(
+        "running {} with the robust NLMPC {} (p_traj {:?}, p_load {:?})",
+        cfg.scenario.name,
+        args.formulation.name(),
+        mpc.robust.traj_set.factors,
+        mpc.robust.load_set.factors
+    );
+    Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
+}
+
 /// The variable-speed NLMPC (Ch. 6) with the flags applied; the flags of the Ch. 5 cost and
 /// model are refused.
 pub(crate) fn variable_speed_controller(
@@ -327,6 +399,27 @@ pub(crate) fn variable_speed_controller(
     cfg: &closed_loop::RunConfig,
     limits: &Limits,
 ) -> Result<crate::mpc::Nlmpc<variable_speed::VariableSpeed>> {
+    let mpc = variable_speed_config(args, cfg, limits)?;
+    log::info!(
+        "running {} with the variable-speed NLMPC from {} m/s, U_threshold {} m/s, R_LIDAR {} m, T_p in [{:.2}, {:.2}] s, T_e {:.2} s",
+        cfg.scenario.name,
+        cfg.speed,
+        mpc.ocp.u_threshold,
+        cfg.lidar_range,
+        mpc.ocp.horizon_min,
+        mpc.ocp.horizon_max,
+        mpc.driver.execution
+    );
+    Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
+}
+
+/// The variable-speed configuration with the flags applied (shared by the Ch. 6 and Ch. 7
+/// controllers).
+fn variable_speed_config(
+    args: &RunArgs,
+    cfg: &closed_loop::RunConfig,
+    limits: &Limits,
+) -> Result<variable_speed::Config> {
     checks::variable_speed(cfg.speed, "start speed")?;
     for (set, flag) in [
         (args.weights.is_some(), "--weights"),
@@ -364,17 +457,7 @@ pub(crate) fn variable_speed_controller(
     }
     mpc.ocp.drag_load_transfer = !args.no_drag_load_transfer;
     mpc.validate()?;
-    log::info!(
-        "running {} with the variable-speed NLMPC from {} m/s, U_threshold {} m/s, R_LIDAR {} m, T_p in [{:.2}, {:.2}] s, T_e {:.2} s",
-        cfg.scenario.name,
-        cfg.speed,
-        mpc.ocp.u_threshold,
-        cfg.lidar_range,
-        mpc.ocp.horizon_min,
-        mpc.ocp.horizon_max,
-        mpc.driver.execution
-    );
-    Ok(mpc.controller(&cfg.scenario, cfg.lidar_range))
+    Ok(mpc)
 }
 
 /// The driver's flags, common to the NLMPCs: the solve budget, the NLP solver and its barrier

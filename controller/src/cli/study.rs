@@ -40,6 +40,10 @@ pub enum Study {
     /// runner (resumable, parallel, sharded), every failure classified by the full-knowledge
     /// oracle.
     RandomFields(RandomFieldsArgs),
+    /// The robustness study of Ch. 7: uncertain plants (the optimised Latin-hypercube design,
+    /// or the nominal plant and the worst cases S1-S6) x the formulations MPC0-MPC4, or the
+    /// state-measurement noise study, on the batch runner.
+    Robustness(super::robustness::RobustnessArgs),
     /// Gather the run directories of a study's shards (or of one output directory) into its
     /// tables.
     Merge(MergeArgs),
@@ -107,7 +111,7 @@ impl BatchArgs {
         Ok(Shard::default())
     }
 
-    fn options(&self, label: &str, quiet: bool) -> Result<Options> {
+    pub(crate) fn options(&self, label: &str, quiet: bool) -> Result<Options> {
         checks::positive(self.run_budget, "--run-budget", "s")?;
         let jobs = self.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
         anyhow::ensure!(jobs >= 1, "--jobs 0: at least one run at a time");
@@ -208,6 +212,7 @@ pub fn run(args: StudyArgs, quiet: bool) -> Result<u8> {
     match args.study {
         Study::Fidelity(a) => fidelity(a),
         Study::RandomFields(a) => random_fields_study(a, quiet),
+        Study::Robustness(a) => super::robustness::run(a, quiet),
         Study::Merge(a) => merge(a),
     }
 }
@@ -387,6 +392,9 @@ fn merge(args: MergeArgs) -> Result<u8> {
     for d in &args.dirs[1..] {
         let m = batch::read_manifest(d)?;
         anyhow::ensure!(m == manifest, "{} holds another study than {}", d.display(), args.dirs[0].display());
+    }
+    if manifest.get("study").and_then(|s| s.as_str()) == Some(crate::batch::robustness::NAME) {
+        return super::robustness::merge(&args.dirs, args.out.as_deref(), &manifest);
     }
     let study = random_fields::Study::from_manifest(&manifest)
         .with_context(|| format!("{}: the study of its study.json", args.dirs[0].display()))?;

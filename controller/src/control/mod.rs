@@ -17,6 +17,9 @@ pub enum ControllerKind {
     VariableSpeed,
     /// The exhaustive-search MPC of the model-fidelity study (Ch. 3, Appendix B).
     ExhaustiveSearch,
+    /// The variable-speed NLMPC with the steering acceleration as the control and the
+    /// worst-case parameter sets of the robustness study (Ch. 7: MPC0-MPC4, `--formulation`).
+    Robust,
 }
 
 impl ControllerKind {
@@ -25,6 +28,7 @@ impl ControllerKind {
             Self::ConstantSpeed => "constant-speed",
             Self::VariableSpeed => "variable-speed",
             Self::ExhaustiveSearch => "exhaustive-search",
+            Self::Robust => "robust",
         }
     }
 }

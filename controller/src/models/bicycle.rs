@@ -5,11 +5,11 @@ use super::{c, LateralTire, Scalar, VehicleParams};
 use serde::{Deserialize, Serialize};
 
 /// Lateral axle forces and the axle loads they were computed at, shared by both models.
-struct AxleForces<S> {
-    fyf: S,
-    fyr: S,
-    fzf: S,
-    fzr: S,
+pub(crate) struct AxleForces<S> {
+    pub fyf: S,
+    pub fyr: S,
+    pub fzf: S,
+    pub fzr: S,
 }
 
 #[allow(clippy::too_many_arguments)] // the model switches and the four states the forces depend on
@@ -183,7 +183,8 @@ impl VariableSpeed3Dof {
         self.rear_loads_from(x, &f)
     }
 
-    fn forces<S: Scalar>(&self, x: &[S]) -> AxleForces<S> {
+    /// The axle forces at the model state `x` (reads U, V, omega_z, delta_f, a_x = x[3..8]).
+    pub(crate) fn forces<S: Scalar>(&self, x: &[S]) -> AxleForces<S> {
         let (uu, v, r, delta, ax) = (x[3], x[4], x[5], x[6], x[7]);
         let p = &self.params;
         let f = axle_forces(p, self.tire, self.load_transfer, self.aero_load_transfer, uu, v, r, delta, ax);
@@ -214,7 +215,8 @@ impl VariableSpeed3Dof {
         dx[7] = u[1];
     }
 
-    fn rear_loads_from<S: Scalar>(&self, x: &[S], f: &AxleForces<S>) -> RearLoads<S> {
+    /// The rear wheel loads at the state `x` (reads U, V, omega_z, a_x) with the axle forces `f`.
+    pub(crate) fn rear_loads_from<S: Scalar>(&self, x: &[S], f: &AxleForces<S>) -> RearLoads<S> {
         let p = &self.params;
         let (v, r, ax) = (x[4], x[5], x[7]);
         let mut dfx = (ax - v * r) * p.k_zx;

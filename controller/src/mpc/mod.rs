@@ -14,6 +14,7 @@
 pub mod constant_speed;
 pub mod driver;
 pub mod formulation;
+pub mod robust;
 
 pub use driver::{Aggregation, DriverSettings, Nlmpc};
 pub mod variable_speed;

@@ -292,7 +292,7 @@ impl VariableSpeed {
         let s = &self.settings;
         let st = ctx.state;
         let (mut u, mut ax, mut delta) = (st.u, if ctx.previous.is_some() { st.a_x } else { 0.0 }, st.delta);
-        if let Some(h) = ctx.previous.map(|p| &p.handover).filter(|h| h.len() == HANDOVER.len()) {
+        if let Some(h) = ctx.previous.map(|p| &p.handover).filter(|h| h.len() >= HANDOVER.len()) {
             (ax, delta) = (h[1], h[2]);
             if s.initial_speed == InitialSpeed::Plan {
                 u = h[0];

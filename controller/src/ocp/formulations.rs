@@ -31,7 +31,7 @@ pub fn vertex_mean(vertices: &[(f64, f64)]) -> (f64, f64) {
     (sx / k, sy / k)
 }
 
-fn region<S: Scalar>(x: S, y: S, p: &[f64], g: &mut [S]) {
+pub(crate) fn region<S: Scalar>(x: S, y: S, p: &[f64], g: &mut [S]) {
     for (k, row) in p.chunks_exact(3).enumerate() {
         g[k] = x * row[0] + y * row[1] - row[2];
     }
@@ -65,7 +65,7 @@ fn distance_heading_cost<S: Scalar>(t: &Target, s0: f64, eps: f64, w_psi: f64, x
 }
 
 /// Line-distance integrand [l_a x + l_b y + l_c]^2 of (5.19)-(5.20).
-fn line_term<S: Scalar>(t: &Target, x: S, y: S) -> S {
+pub(crate) fn line_term<S: Scalar>(t: &Target, x: S, y: S) -> S {
     match t.heading {
         Some(h) => {
             let (la, lb) = (h.sin(), -h.cos());

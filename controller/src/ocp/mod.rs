@@ -31,6 +31,7 @@ mod derivs;
 pub mod formulations;
 pub mod guess;
 pub mod lgr;
+pub mod robust;
 pub mod transcription;
 
 pub use guess::Guess;

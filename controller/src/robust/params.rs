@@ -139,6 +139,36 @@ pub fn thesis_worst_case(name: &str) -> Option<ParamSet> {
     THESIS_WORST_CASES.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).map(|(_, f)| ParamSet { factors: *f })
 }
 
+impl std::str::FromStr for ParamSet {
+    type Err = anyhow::Error;
+
+    /// A set by name (S0, the nominal plant; S1-S6 of Tables 7.3-7.4), as twelve factors
+    /// separated by commas in Table 7.1's order, or a JSON file `{"factors": [...]}`.
+    fn from_str(spec: &str) -> Result<Self> {
+        if let Some(s) = thesis_worst_case(spec.trim()) {
+            return Ok(s);
+        }
+        if spec.contains(',') {
+            let v: Vec<f64> = spec
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| anyhow::anyhow!("parameter set {spec:?}: {e}"))?;
+            let f: [f64; 12] = v
+                .try_into()
+                .map_err(|v: Vec<f64>| anyhow::anyhow!("parameter set {spec:?}: 12 factors, not {}", v.len()))?;
+            return Self::new(f);
+        }
+        let path = std::path::Path::new(spec);
+        if path.extension().is_some_and(|e| e == "json") {
+            let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("cannot read {spec}: {e}"))?;
+            let set: Self = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+            return Self::new(set.factors);
+        }
+        bail!("parameter set {spec:?}: a name S0-S6, twelve factors separated by commas, or a .json file")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,5 +218,22 @@ mod tests {
             assert!(ParamSet::new(f).is_ok());
         }
         assert!(ParamSet::from_sample(&[0.5; 11]).is_err());
+    }
+
+    #[test]
+    fn sets_parse_from_names_factor_lists_and_files() {
+        assert_eq!("s2".parse::<ParamSet>().unwrap(), thesis_worst_case("S2").unwrap());
+        assert!("S0".parse::<ParamSet>().unwrap().is_nominal());
+        let list = "1,1,1,0.8,1.2,1,1,1,1,1,1,1".parse::<ParamSet>().unwrap();
+        assert_eq!(list.factors[3], 0.8);
+        assert!("1,1,1".parse::<ParamSet>().is_err());
+        assert!("1,1,1,0.5,1,1,1,1,1,1,1,1".parse::<ParamSet>().is_err()); // L_f is +-20 %
+        assert!("S9".parse::<ParamSet>().is_err());
+        let dir = std::env::temp_dir().join(format!("agv-paramset-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("s.json");
+        std::fs::write(&f, serde_json::to_string(&list).unwrap()).unwrap();
+        assert_eq!(f.to_str().unwrap().parse::<ParamSet>().unwrap(), list);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -73,6 +73,33 @@ pub struct RunConfig {
     /// [`OverWallBudget`] instead of going on (batch studies: a run is bounded, never a hang).
     /// `None` (the default): unbounded.
     pub wall_budget: Option<f64>,
+    /// The plant's parameters that differ from the FMU's defaults, by FMI name (an uncertain
+    /// plant of the robustness study, [`crate::robust::ParamSet::fmi_params`]); recorded in
+    /// the summary.
+    pub plant_params: Vec<(String, f64)>,
+    /// State-measurement noise (Sec. 7.3): at each controller step the measured x, y and psi
+    /// get independent uniform errors; `None` (the default): exact measurements.
+    pub state_noise: Option<StateNoise>,
+}
+
+/// Uniform errors on the measured pose at each controller step (Sec. 7.3: +-2.5 m in x and
+/// y, +-3 deg in psi). The LIDAR scans from the true pose, and the controller places the scan
+/// at the pose it believes, so its safe region agrees with its belief.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StateNoise {
+    /// Half-width of the error in x and in y [m].
+    pub position: f64,
+    /// Half-width of the error in psi [rad].
+    pub heading: f64,
+    /// Seed of the errors (step k uses the k-th draw of this seed's stream).
+    pub seed: u64,
+}
+
+impl StateNoise {
+    /// Sec. 7.3's bounds with `seed`.
+    pub fn thesis(seed: u64) -> Self {
+        Self { position: 2.5, heading: 3f64.to_radians(), seed }
+    }
 }
 
 /// The error of a run stopped by its wall-time budget ([`RunConfig::wall_budget`]).
@@ -142,6 +169,8 @@ impl RunConfig {
             pedal_feed_forward: Some(PedalFeedForward::from_limits(limits)),
             latency: None,
             wall_budget: None,
+            plant_params: Vec::new(),
+            state_noise: None,
         }
     }
 }
@@ -284,6 +313,10 @@ pub struct Summary {
     pub time_to_target: Option<f64>,
     /// E_control = integral of |delta_f| dt [rad s] (eq. 3.1).
     pub control_effort: f64,
+    /// Integral of |a_x| of the plant over the run [m/s] (Table 7.7's acceleration effort).
+    pub acceleration_effort: f64,
+    /// The plant's parameters that differ from the FMU's defaults ([`RunConfig::plant_params`]).
+    pub plant_params: Vec<(String, f64)>,
     /// I_curvature = integral of |kappa| dt with kappa = omega_z / U [s/m] (eq. 3.2).
     pub curvature_integral: f64,
     pub average_speed: f64,
@@ -416,7 +449,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
             initial_x: start.x,
             initial_y: start.y,
             initial_yaw: start.psi,
-            params: Vec::new(),
+            params: cfg.plant_params.clone(),
         },
     )?;
     let mut low = LowLevelLoop::new(cfg.low_level, cfg.speed);
@@ -446,9 +479,18 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         if t >= next_step - 1e-9 {
             lidar.seed = sc.lidar.seed.wrapping_add(step_index);
             step_index += 1;
-            let scan = field.scan(crate::perception::P2::new(o.x, o.y), o.psi, &lidar);
-            let state =
+            let mut scan = field.scan(crate::perception::P2::new(o.x, o.y), o.psi, &lidar);
+            let mut state =
                 VehicleState { x: o.x, y: o.y, psi: o.psi, u: o.u, v: o.v, r: o.yaw_rate, delta: steer, a_x: o.a_x };
+            if let Some(n) = &cfg.state_noise {
+                use rand::{RngExt, SeedableRng};
+                let mut rng =
+                    rand_chacha::ChaCha8Rng::seed_from_u64(n.seed.wrapping_mul(1_000_003).wrapping_add(step_index));
+                let mut err = |h: f64| if h > 0.0 { rng.random_range(-h..=h) } else { 0.0 };
+                (state.x, state.y, state.psi) = (o.x + err(n.position), o.y + err(n.position), o.psi + err(n.heading));
+                scan.origin = crate::perception::P2::new(state.x, state.y);
+                scan.heading = state.psi;
+            }
             if controller.wants_plant_state() {
                 controller.plant_state(plant.serialize().with_context(|| format!("plant state at t = {t:.2} s"))?);
             }
@@ -534,6 +576,8 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         lidar_range: cfg.lidar_range,
         time_to_target: reached,
         control_effort: samples.iter().map(|s| s.steering.abs() * dt).sum(),
+        acceleration_effort: samples.iter().map(|s| s.out.a_x.abs() * dt).sum(),
+        plant_params: cfg.plant_params.clone(),
         curvature_integral: samples.iter().map(|s| (s.out.yaw_rate / s.out.u.max(0.1)).abs() * dt).sum(),
         average_speed: samples.iter().map(|s| s.out.u).sum::<f64>() / samples.len().max(1) as f64,
         min_tire_load: min_load,

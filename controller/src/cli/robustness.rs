@@ -1,0 +1,310 @@
+//! `agv study robustness`: the Ch. 7 study on the batch runner ([`crate::batch::robustness`]):
+//! uncertain plants x the formulations MPC0-MPC4, or the state-measurement noise study.
+
+use super::run::RunArgs;
+use super::study::BatchArgs;
+use crate::batch::{self, robustness};
+use crate::fmu::Fmu;
+use crate::ocp::robust::RobustKind;
+use crate::robust::{lhd, ParamSet};
+use crate::sim::closed_loop::{self, Outcome};
+use crate::sim::results;
+use anyhow::{Context, Result};
+use clap::{Args, Parser, ValueEnum};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Which plants `agv study robustness` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PlantsKind {
+    /// The optimised Latin-hypercube design (Sec. 7.2; Tables 7.6-7.7).
+    Lhd,
+    /// The nominal plant and the worst cases S1-S6 (Tables 7.3-7.4; Table 7.8).
+    WorstCases,
+    /// The nominal plant with state-measurement noise, MPC0 (Sec. 7.3).
+    Noise,
+}
+
+/// Arguments of `agv study robustness`.
+#[derive(Debug, Args)]
+pub struct RobustnessArgs {
+    /// The plants: lhd, worst-cases or noise.
+    #[arg(long, value_enum, default_value_t = PlantsKind::Lhd)]
+    pub plants: PlantsKind,
+    /// Number of LHD plants, or of noise runs.
+    #[arg(long, default_value_t = 50)]
+    pub n: usize,
+    /// Seed of the LHD's optimisation, or of the first noise run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// An LHD design file (CSV with Table 7.1's columns, as `lhd::Design::to_csv` writes)
+    /// instead of the optimised design of --seed.
+    #[arg(long, value_name = "CSV")]
+    pub design: Option<PathBuf>,
+    /// With --plants worst-cases: the sets, comma-separated (names S0-S6 or .json files)
+    /// [default: S0,S1,...,S6].
+    #[arg(long, value_delimiter = ',')]
+    pub sets: Vec<String>,
+    /// The formulations, comma-separated [default: mpc0,...,mpc4; noise: mpc0].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub formulations: Vec<RobustKind>,
+    /// The scenario every run drives.
+    #[arg(long, default_value = "ch7")]
+    pub scenario: String,
+    /// p_traj and p_load of the formulations [default: S1, S2].
+    #[arg(long, value_name = "SET")]
+    pub traj_set: Option<ParamSet>,
+    #[arg(long, value_name = "SET")]
+    pub load_set: Option<ParamSet>,
+    /// NLP solver of the OCPs.
+    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Ipm)]
+    pub nlp_solver: crate::nlp::NlpSolverKind,
+    /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
+    #[arg(long)]
+    pub solve_budget: Option<f64>,
+    /// The plant FMU.
+    #[arg(long, default_value = "target/fmu/agv_plant.fmu")]
+    pub fmu: PathBuf,
+    /// Output directory [default: results/study/robustness-<plants>].
+    #[arg(short, long)]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub batch: BatchArgs,
+}
+
+/// `agv run`'s flags, parsed for the runs of a study (the same defaults and checks).
+#[derive(Parser)]
+struct RunArgsParser {
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// The study of the flags.
+pub fn study_of(args: &RobustnessArgs) -> Result<robustness::Study> {
+    anyhow::ensure!(args.n >= 1, "--n 0: at least one plant");
+    let plants = match args.plants {
+        PlantsKind::Lhd => match &args.design {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+                let d = lhd::Design::from_csv(&text, &crate::robust::names())
+                    .with_context(|| format!("{}: not a design of Table 7.1's parameters", p.display()))?;
+                robustness::Plants::Lhd { n: d.samples.len(), seed: 0, samples: d.samples }
+            }
+            None => robustness::Study::lhd_plants(args.n, args.seed)?,
+        },
+        PlantsKind::WorstCases => {
+            let names: Vec<String> =
+                if args.sets.is_empty() { (0..=6).map(|k| format!("S{k}")).collect() } else { args.sets.clone() };
+            for n in &names {
+                n.parse::<ParamSet>().with_context(|| format!("--sets {n}"))?;
+            }
+            robustness::Plants::Named { names }
+        }
+        PlantsKind::Noise => robustness::Plants::Noise { n: args.n, seed: args.seed },
+    };
+    let formulations = if !args.formulations.is_empty() {
+        args.formulations.clone()
+    } else if args.plants == PlantsKind::Noise {
+        vec![RobustKind::Mpc0]
+    } else {
+        RobustKind::ALL.to_vec()
+    };
+    let rs = crate::mpc::robust::RobustSettings::thesis(RobustKind::Mpc4);
+    if let Some(b) = args.solve_budget {
+        crate::scenario::checks::solve_budget(b, "--solve-budget")?;
+    }
+    crate::scenario::Scenario::load(&args.scenario)?;
+    Ok(robustness::Study {
+        plants,
+        formulations,
+        scenario: args.scenario.clone(),
+        traj_set: args.traj_set.unwrap_or(rs.traj_set),
+        load_set: args.load_set.unwrap_or(rs.load_set),
+        nlp_solver: args.nlp_solver,
+        solve_budget: args.solve_budget,
+        run_budget: args.batch.run_budget,
+    })
+}
+
+/// Run `agv study robustness`.
+pub fn run(args: RobustnessArgs, quiet: bool) -> Result<u8> {
+    let study = study_of(&args)?;
+    let opts = args.batch.options("robustness", quiet)?;
+    let kind = match args.plants {
+        PlantsKind::Lhd => "lhd",
+        PlantsKind::WorstCases => "worst-cases",
+        PlantsKind::Noise => "noise",
+    };
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/study/robustness-{kind}")));
+    batch::ensure_manifest(&out, &study.manifest())?;
+    let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
+    let report = batch::run(&out, &study.runs()?, &opts, |spec, ctx| robust_run(&study, &fmu, spec, ctx))?;
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
+        "{} run(s) of shard {} in {:.0} s ({} done before, {} unfinished removed)",
+        report.executed, opts.shard, report.wall_time, report.resumed, report.stale_removed
+    )?;
+    if !opts.shard.is_whole() {
+        writeln!(stdout, "results: {} (shard {}; `agv study merge` writes the tables)", out.display(), opts.shard)?;
+        return Ok(0);
+    }
+    let records: Vec<batch::Record> = batch::collect(std::slice::from_ref(&out))?.into_iter().map(|r| r.0).collect();
+    let t = robustness::tables(&study, &records);
+    write_tables(&out, &t)?;
+    writeln!(stdout, "{}", t.md)?;
+    writeln!(stdout, "results: {}", out.display())?;
+    Ok(0)
+}
+
+/// Write a study's table files into `out` (each atomically).
+pub fn write_tables(out: &Path, t: &robustness::Tables) -> Result<()> {
+    for (name, bytes) in [
+        ("table.md", t.md.clone().into_bytes()),
+        ("table.csv", t.csv.clone().into_bytes()),
+        ("summary.json", serde_json::to_vec_pretty(&t.summary)?),
+    ] {
+        let tmp = out.join(format!("{}{name}", batch::TMP_PREFIX));
+        std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+        std::fs::rename(&tmp, out.join(name)).with_context(|| format!("cannot write {}", out.join(name).display()))?;
+    }
+    Ok(())
+}
+
+/// The issues of Sec. 7.2 from a run's summary, each judged on its own: the hard ones end
+/// the run; a run ended by one is not also counted as an incomplete task (as Table 7.6).
+pub fn issues(s: &closed_loop::Summary, cfg: &closed_loop::RunConfig) -> robustness::Issues {
+    let collision = s.outcome == Outcome::Collision;
+    let lift_off = s.outcome == Outcome::WheelLiftOff;
+    robustness::Issues {
+        collision,
+        lift_off,
+        soft_collision: !collision && s.min_clearance < cfg.soft_distance,
+        soft_lift_off: !lift_off && s.min_tire_load < cfg.soft_load,
+        task_incomplete: !collision
+            && !lift_off
+            && (s.time_to_target.is_none()
+                || s.heading_error_deg.is_some_and(|h| h.abs() >= cfg.heading_tolerance_deg)),
+    }
+}
+
+/// One run: `agv run --controller robust --formulation K --plant-set P` on the study's
+/// scenario, every file of `agv run` in the run's directory.
+fn robust_run(
+    study: &robustness::Study,
+    fmu: &Fmu,
+    spec: &batch::RunSpec,
+    ctx: &batch::RunContext,
+) -> Result<batch::JobOutput> {
+    let (plant, kind) = study.run_of(spec.index)?;
+    let fmt = |s: &ParamSet| s.factors.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(",");
+    let mut argv: Vec<String> = vec![
+        "agv-run".into(),
+        "--scenario".into(),
+        study.scenario.clone(),
+        "--controller".into(),
+        "robust".into(),
+        "--formulation".into(),
+        kind.name().into(),
+        "--traj-set".into(),
+        fmt(&study.traj_set),
+        "--load-set".into(),
+        fmt(&study.load_set),
+        "--plant-set".into(),
+        fmt(&plant.set),
+        "--nlp-solver".into(),
+        study.nlp_solver.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default(),
+    ];
+    if let Some(b) = study.solve_budget {
+        argv.extend(["--solve-budget".into(), b.to_string()]);
+    }
+    let args = RunArgsParser::try_parse_from(&argv).context("the run's settings")?.run;
+    let super::run::Setup::Mpc(mut cfg, mut controller) = super::run::setup(&args)? else {
+        anyhow::bail!("the robustness study runs the robust NLMPC");
+    };
+    cfg.state_noise = plant.noise_seed.map(closed_loop::StateNoise::thesis);
+    let remaining = ctx.deadline.saturating_duration_since(std::time::Instant::now()).as_secs_f64();
+    cfg.wall_budget = Some(remaining);
+    let over = |sim_time: f64| robustness::RobustRun {
+        plant: plant.label.clone(),
+        formulation: kind,
+        outcome: None,
+        issues: Default::default(),
+        time_to_target: None,
+        average_speed: None,
+        acceleration_effort: 0.0,
+        steering_effort_deg_s: 0.0,
+        min_tire_load: f64::NAN,
+        min_clearance: f64::NAN,
+        heading_error_deg: None,
+        sim_time,
+        ocp_count: 0,
+        median_solve_ms: 0.0,
+        max_solve_ms: 0.0,
+        total_solve_ms: 0.0,
+        failsafe_count: 0,
+        mpc_steps: 0,
+    };
+    let res = match closed_loop::run(fmu, &cfg, controller.as_mut()) {
+        Ok(res) => res,
+        Err(e) => {
+            let Some(o) = e.downcast_ref::<closed_loop::OverWallBudget>() else { return Err(e) };
+            return Ok(batch::JobOutput {
+                status: batch::Status::OverBudget,
+                data: serde_json::to_value(over(o.sim_time))?,
+            });
+        }
+    };
+    results::write(&res, &cfg, ctx.dir)?;
+    let s = &res.summary;
+    let path: f64 = res.samples.windows(2).map(|w| (w[1].out.x - w[0].out.x).hypot(w[1].out.y - w[0].out.y)).sum();
+    let data = robustness::RobustRun {
+        outcome: serde_json::to_value(s.outcome)?.as_str().map(String::from),
+        issues: issues(s, &cfg),
+        time_to_target: s.time_to_target,
+        average_speed: s.time_to_target.map(|t| path / t.max(1e-9)),
+        acceleration_effort: s.acceleration_effort,
+        steering_effort_deg_s: s.control_effort.to_degrees(),
+        min_tire_load: s.min_tire_load,
+        min_clearance: s.min_clearance,
+        heading_error_deg: s.heading_error_deg,
+        sim_time: s.sim_time,
+        ocp_count: s.ocp_count,
+        median_solve_ms: s.median_solve_ms,
+        max_solve_ms: s.max_solve_ms,
+        total_solve_ms: s.total_solve_ms,
+        failsafe_count: s.failsafe_count,
+        mpc_steps: s.mpc_steps,
+        ..over(s.sim_time)
+    };
+    Ok(batch::JobOutput { status: batch::Status::Done, data: serde_json::to_value(data)? })
+}
+
+/// `agv study merge` of a robustness study's shards: the tables of every run found.
+pub fn merge(dirs: &[PathBuf], out: Option<&Path>, manifest: &serde_json::Value) -> Result<u8> {
+    let study = robustness::Study::from_manifest(manifest)
+        .with_context(|| format!("{}: the study of its study.json", dirs[0].display()))?;
+    let found = batch::collect(dirs)?;
+    let out = out.map(Path::to_path_buf).unwrap_or_else(|| dirs[0].clone());
+    batch::ensure_manifest(&out, manifest)?;
+    let records: Vec<batch::Record> = found.iter().map(|r| r.0.clone()).collect();
+    let t = robustness::tables(&study, &records);
+    write_tables(&out, &t)?;
+    let mut loc = String::from("run,directory\n");
+    for (r, p) in &found {
+        loc.push_str(&format!("{},{}\n", r.id, p.display()));
+    }
+    std::fs::write(out.join("locations.csv"), loc).with_context(|| format!("cannot write {}", out.display()))?;
+    let total = study.runs()?.len();
+    let mut stdout = std::io::stdout().lock();
+    writeln!(stdout, "{}", t.md)?;
+    writeln!(
+        stdout,
+        "merged {} run(s) of {} from {} director(ies) into {}",
+        records.len(),
+        total,
+        dirs.len(),
+        out.display()
+    )?;
+    Ok(if records.len() == total { 0 } else { 9 })
+}
