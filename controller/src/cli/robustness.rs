@@ -62,6 +62,10 @@ pub struct RobustnessArgs {
     /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
     #[arg(long)]
     pub solve_budget: Option<f64>,
+    /// Prediction margin [N] on F_z,threshold in the OCPs' rear-load constraint; 0 is the
+    /// thesis's constraint [default: the controller's, 500].
+    #[arg(long)]
+    pub fz_margin: Option<f64>,
     /// The plant FMU.
     #[arg(long, default_value = "target/fmu/agv_plant.fmu")]
     pub fmu: PathBuf,
@@ -123,6 +127,7 @@ pub fn study_of(args: &RobustnessArgs) -> Result<robustness::Study> {
         nlp_solver: args.nlp_solver,
         solve_budget: args.solve_budget,
         run_budget: args.batch.run_budget,
+        fz_margin: args.fz_margin,
     })
 }
 
@@ -217,6 +222,9 @@ fn robust_run(
     ];
     if let Some(b) = study.solve_budget {
         argv.extend(["--solve-budget".into(), b.to_string()]);
+    }
+    if let Some(m) = study.fz_margin {
+        argv.extend(["--fz-margin".into(), m.to_string()]);
     }
     let args = RunArgsParser::try_parse_from(&argv).context("the run's settings")?.run;
     let super::run::Setup::Mpc(mut cfg, mut controller) = super::run::setup(&args)? else {
