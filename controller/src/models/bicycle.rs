@@ -225,6 +225,23 @@ impl VariableSpeed3Dof {
         let base = (dfx + p.fz_r0()) * 0.5;
         RearLoads { rl: base - dfy, rr: base + dfy }
     }
+
+    /// The four wheel loads [N] (front left, front right, rear left, rear right), eqs.
+    /// (6.20)-(6.26): F_z,f/r = (F_z,f0/r0 -/+ dF_zx) / 2 -/+ K_zyf/r a_y with a_y = (F_yf +
+    /// F_yr) / M_t; the rear pair is [`Self::rear_loads`].
+    pub fn wheel_loads<S: Scalar>(&self, x: &[S]) -> [S; 4] {
+        let f = self.forces(x);
+        let p = &self.params;
+        let rear = self.rear_loads_from(x, &f);
+        let (v, r, ax) = (x[4], x[5], x[7]);
+        let mut dfx = (ax - v * r) * p.k_zx;
+        if self.load_transfer && self.aero_load_transfer {
+            dfx += p.aero_transfer(x[3]);
+        }
+        let dfy = (f.fyf + f.fyr) * (p.k_zyf / p.mass);
+        let base = (-dfx + p.fz_f0()) * 0.5;
+        [base - dfy, base + dfy, rear.rl, rear.rr]
+    }
 }
 
 #[cfg(test)]

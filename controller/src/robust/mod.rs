@@ -2,6 +2,7 @@
 //! Latin-hypercube design of Sec. 7.2 over them.
 
 pub mod lhd;
+pub mod manoeuvres;
 pub mod params;
 
 pub use params::{thesis_worst_case, ParamSet, THESIS_WORST_CASES};
