@@ -3,6 +3,7 @@
 //! metrics of Sec. 7.4.1 (the smallest wheel load and the trajectory's "stiffness").
 
 use crate::models::VariableSpeed3Dof;
+use serde::Serialize;
 
 /// Length of every evaluation manoeuvre [s] (Sec. 7.4.2).
 pub const HORIZON: f64 = 2.0;
@@ -15,7 +16,7 @@ pub const FZ_THRESHOLD: f64 = 1000.0;
 pub const SPEED_RANGE: (f64, f64) = (5.0, 29.0);
 
 /// One constant-steering constant-acceleration manoeuvre from straight running.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Manoeuvre {
     /// Initial speed U_0 [m/s].
     pub u0: f64,
@@ -74,7 +75,7 @@ pub struct Response {
 }
 
 /// The two metrics of Sec. 7.4.1 and the safe flag of Algorithm 1.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Metrics {
     /// M_load: the smallest wheel load over time and the four tires [N].
     pub m_load: f64,

@@ -4,6 +4,7 @@
 pub mod lhd;
 pub mod manoeuvres;
 pub mod params;
+pub mod worst_case;
 
 pub use params::{thesis_worst_case, ParamSet, THESIS_WORST_CASES};
 
