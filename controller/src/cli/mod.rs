@@ -6,6 +6,7 @@
 pub mod characterize;
 pub mod fmu;
 pub mod plot;
+pub mod robust;
 pub mod run;
 pub mod scan;
 pub mod scenarios;
@@ -45,8 +46,9 @@ pub enum Command {
     Characterize(characterize::CharacterizeArgs),
     /// Draw the standard figure of a time-series CSV as SVG.
     Plot(plot::PlotArgs),
-    /// Run a study (`fidelity`: Ch. 3; `random-fields`; `merge`: the tables of sharded runs).
-    Study(study::StudyArgs),
+    /// Run a study (`fidelity`: Ch. 3; `random-fields`; `merge`: the tables of sharded runs;
+    /// `design`, `worst-case`: Ch. 7).
+    Study(robust::StudyArgs),
 }
 
 /// Set up env_logger from the verbosity flags; RUST_LOG directives apply on top.
@@ -82,6 +84,6 @@ pub fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Run(args) => run::run(args),
         Command::Scenarios(args) => scenarios::run(&args).map(|()| 0),
         Command::Scenario(args) => scenarios::run_scenario(&args).map(|()| 0),
-        Command::Study(args) => study::run(args, cli.quiet),
+        Command::Study(args) => robust::run(args, cli.quiet),
     }
 }

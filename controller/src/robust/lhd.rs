@@ -239,6 +239,49 @@ pub fn optimized(n: usize, d: usize, seed: u64, s: &LhdSettings) -> Result<Desig
 }
 
 impl Design {
+    /// The smallest Euclidean distance between two samples (in the unit cube).
+    pub fn min_distance(&self) -> f64 {
+        let mut d = f64::INFINITY;
+        for (i, a) in self.samples.iter().enumerate() {
+            for b in &self.samples[i + 1..] {
+                d = d.min(a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt());
+            }
+        }
+        d
+    }
+
+    /// The largest |rho| (Pearson) between two columns of the samples themselves (the
+    /// optimiser bounds it on the level centres; the jitter inside a level moves it a little).
+    pub fn sample_max_correlation(&self) -> f64 {
+        let d = self.samples.first().map_or(0, Vec::len);
+        let cols: Vec<Vec<f64>> = (0..d).map(|j| self.samples.iter().map(|r| r[j]).collect()).collect();
+        let n = self.samples.len() as f64;
+        let mut worst: f64 = 0.0;
+        for a in 0..d {
+            for b in a + 1..d {
+                let (ma, mb) = (cols[a].iter().sum::<f64>() / n, cols[b].iter().sum::<f64>() / n);
+                let cov: f64 = cols[a].iter().zip(&cols[b]).map(|(x, y)| (x - ma) * (y - mb)).sum();
+                let va: f64 = cols[a].iter().map(|x| (x - ma).powi(2)).sum();
+                let vb: f64 = cols[b].iter().map(|y| (y - mb).powi(2)).sum();
+                worst = worst.max((cov / (va * vb).sqrt()).abs());
+            }
+        }
+        worst
+    }
+
+    /// Whether every column has one sample in each of the n levels.
+    pub fn one_per_level(&self) -> bool {
+        let n = self.samples.len();
+        let d = self.samples.first().map_or(0, Vec::len);
+        (0..d).all(|j| {
+            let mut seen = vec![false; n];
+            self.samples.iter().all(|r| {
+                let l = ((r[j] * n as f64).floor() as usize).min(n - 1);
+                !std::mem::replace(&mut seen[l], true)
+            })
+        })
+    }
+
     /// The design as CSV: a header of the dimension names, then one row per sample.
     pub fn to_csv(&self, names: &[&str]) -> String {
         let mut s = format!(

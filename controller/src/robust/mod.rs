@@ -51,6 +51,22 @@ pub fn factors(u: &[f64]) -> [f64; 12] {
     f
 }
 
+/// The seed `agv study design` uses by default.
+pub const DEFAULT_DESIGN_SEED: u64 = 1;
+
+/// Read a design file written by `agv study design` (the format of [`lhd::Design::to_csv`]
+/// with Table 7.1's column names) and its parameter sets, one per row.
+pub fn read_design(text: &str) -> anyhow::Result<(lhd::Design, Vec<ParamSet>)> {
+    let d = lhd::Design::from_csv(text, &names())?;
+    let sets = d
+        .samples
+        .iter()
+        .enumerate()
+        .map(|(k, u)| ParamSet::from_sample(u).map_err(|e| e.context(format!("design row {}", k + 1))))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok((d, sets))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,5 +85,12 @@ mod tests {
                 assert!((f - 1.0).abs() <= p.bound, "{} factor {f}", p.name);
             }
         }
+        // The file round trip gives the same parameter sets, one per row.
+        let (back, sets) = read_design(&d.to_csv(&names())).unwrap();
+        assert_eq!(back.samples, d.samples);
+        assert!(back.one_per_level() && back.min_distance() > 0.0);
+        assert_eq!(sets.len(), 50);
+        assert_eq!(sets[7], ParamSet::from_sample(&d.samples[7]).unwrap());
+        assert!(read_design("# seed 1, phi_p 1, max |rho| 0\nMs\n0.5\n").is_err());
     }
 }
