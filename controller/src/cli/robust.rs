@@ -5,7 +5,7 @@
 use super::study;
 use crate::models::VehicleParams;
 use crate::robust::manoeuvres::{self, Manoeuvre, CHECK};
-use crate::robust::worst_case::{self, corner, corner_index, MetricKind, NamedSet, Search, SearchSettings};
+use crate::robust::worst_case::{self, corner, MetricKind, NamedSet, Search, SearchSettings};
 use crate::robust::{self, lhd, names, ParamSet, THESIS_WORST_CASES};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
@@ -283,8 +283,8 @@ fn worst_case(a: &WorstCaseArgs, quiet: bool) -> Result<()> {
         }
     }
     write(&a.out.join("envelope.csv"), &envelope)?;
-    // S3: the stiffest corner under hard deceleration (C, Fig. 7.11c); S4...: the corners on
-    // the smallest-load envelope of B and C other than S2 (Fig. 7.13b-c).
+    // S3: the stiffest corner under hard deceleration (C, Fig. 7.11c); S4...: the less likely
+    // smallest-load cases on the envelopes of the decelerating B and C (Fig. 7.13b-c).
     let mut found: Vec<NamedSet> = vec![
         NamedSet { name: "S1".into(), source: "Algorithm 1, M_traj".into(), set: ParamSet { factors: s1 } },
         NamedSet { name: "S2".into(), source: "Algorithm 1, M_load".into(), set: ParamSet { factors: s2 } },
@@ -295,23 +295,13 @@ fn worst_case(a: &WorstCaseArgs, quiet: bool) -> Result<()> {
         source: "corner check: the smallest M_traj on manoeuvre C".into(),
         set: ParamSet { factors: corner(c_check.stiffest) },
     });
-    let s2_corner = corner_index(&s2);
-    let mut less: Vec<(usize, String)> = Vec::new();
-    for ((n, _), ch) in CHECK.iter().zip(&checks).skip(1) {
-        for e in &ch.envelope {
-            if Some(e.corner) != s2_corner && !less.iter().any(|(c, _)| *c == e.corner) {
-                less.push((
-                    e.corner,
-                    format!(
-                        "corner check: on the smallest-load envelope of manoeuvre {n} ({} samples from {:.2} s)",
-                        e.samples, e.first_time
-                    ),
-                ));
-            }
-        }
-    }
-    for (k, (c, src)) in less.into_iter().enumerate() {
-        found.push(NamedSet { name: format!("S{}", 4 + k), source: src, set: ParamSet { factors: corner(c) } });
+    let less = worst_case::less_likely_load(&checks[1..], &s2, &base, worst_case::ENVELOPE_SHARE);
+    for (k, (c, e)) in less.into_iter().enumerate() {
+        let source = format!(
+            "corner check: on the smallest-load envelope of manoeuvre {} ({} samples from {:.2} s), M_load {:.0} N below S2's",
+            CHECK[1 + c].0, e.samples, e.first_time, e.m_load
+        );
+        found.push(NamedSet { name: format!("S{}", 4 + k), source, set: ParamSet { factors: corner(e.corner) } });
     }
     write(&a.out.join("scenarios.json"), &serde_json::to_string_pretty(&found)?)?;
     let total = started.elapsed().as_secs_f64();

@@ -337,6 +337,41 @@ pub fn corner_check(base: &VehicleParams, m: &Manoeuvre, threads: usize) -> Corn
     CornerCheck { manoeuvre: *m, metrics, stiffest, smallest_load, envelope }
 }
 
+/// The share of the horizon a scenario must lead the smallest-load envelope for to count as
+/// a less likely worst case (our reading of "noticeably different", Sec. 7.4.3).
+pub const ENVELOPE_SHARE: f64 = 0.1;
+
+/// The less likely smallest-load worst cases of Sec. 7.4.3: on each of `checks`, the corners
+/// of the smallest-load envelope other than `s2` whose own M_load is below S2's on that
+/// manoeuvre (the thesis's definition of a less likely worst case) and that lead the envelope
+/// for at least `min_share` of the samples. By check, then by when they first lead; each once.
+/// Returns (check index, member).
+pub fn less_likely_load(
+    checks: &[CornerCheck],
+    s2: &[f64; 12],
+    base: &VehicleParams,
+    min_share: f64,
+) -> Vec<(usize, EnvelopeMember)> {
+    let mut out: Vec<(usize, EnvelopeMember)> = Vec::new();
+    let s2_corner = corner_index(s2);
+    for (k, ch) in checks.iter().enumerate() {
+        let model = ModelEval { base, manoeuvres: &[] }.model(s2);
+        let s2_load = manoeuvres::metrics(&model, &ch.manoeuvre).m_load;
+        let samples: usize = ch.envelope.iter().map(|e| e.samples).sum();
+        for e in &ch.envelope {
+            let noticeable = e.samples as f64 >= min_share * samples as f64;
+            if Some(e.corner) != s2_corner
+                && e.m_load < s2_load
+                && noticeable
+                && !out.iter().any(|(_, o)| o.corner == e.corner)
+            {
+                out.push((k, e.clone()));
+            }
+        }
+    }
+    out
+}
+
 /// A named scenario as the study writes it (`scenarios.json`): `factors` as [`ParamSet`] reads them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NamedSet {
@@ -439,6 +474,31 @@ mod tests {
         for (_, f) in super::super::THESIS_WORST_CASES {
             assert!(corner_index(&f).is_some(), "the thesis's worst cases are corners");
         }
+    }
+
+    #[test]
+    fn less_likely_cases_are_below_s2_and_lead_the_envelope_long_enough() {
+        let base = VehicleParams::default();
+        let m = manoeuvres::CHECK[2].1;
+        let s2 = super::super::thesis_worst_case("S2").unwrap().factors;
+        let s2_corner = corner_index(&s2).unwrap();
+        let s2_load = manoeuvres::metrics(&ModelEval { base: &base, manoeuvres: &[] }.model(&s2), &m).m_load;
+        let member = |corner, samples, m_load| EnvelopeMember { corner, samples, first_time: 0.0, m_load };
+        let ch = CornerCheck {
+            manoeuvre: m,
+            metrics: Vec::new(),
+            stiffest: 0,
+            smallest_load: 0,
+            envelope: vec![
+                member(s2_corner, 100, s2_load), // S2 itself: never
+                member(7, 50, s2_load - 100.0),  // below S2, half the horizon: kept
+                member(8, 5, s2_load - 500.0),   // below S2 but only 5 of 201 samples
+                member(9, 46, s2_load + 1.0),    // leads long but its minimum is above S2's
+            ],
+        };
+        let got = less_likely_load(&[ch.clone(), ch], &s2, &base, ENVELOPE_SHARE);
+        assert_eq!(got.len(), 1, "one corner, counted once over both checks");
+        assert_eq!((got[0].0, got[0].1.corner), (0, 7));
     }
 
     #[test]
