@@ -92,7 +92,7 @@ fn refit(fmu: &Fmu, set: &ParamSet) -> [f64; 3] {
     let fzf0 = fz0[0] + fz0[1];
     let (mut ax, mut dfx) = (Vec::new(), Vec::new());
     let mut keep = |o: &agv::sim::plant::PlantOutputs, k: usize| {
-        if k % 10 == 0 && o.a_x.abs() > 0.05 && o.u > 2.0 {
+        if k.is_multiple_of(10) && o.a_x.abs() > 0.05 && o.u > 2.0 {
             ax.push(o.a_x);
             dfx.push(fzf0 - o.fz[0] - o.fz[1]);
         }

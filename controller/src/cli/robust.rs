@@ -23,7 +23,7 @@ pub struct StudyArgs {
 #[derive(Debug, Subcommand)]
 pub enum AnyStudy {
     #[command(flatten)]
-    Study(study::Study),
+    Study(Box<study::Study>),
     /// The optimised Latin-hypercube design of Sec. 7.2 (Table 7.1's twelve factors) as a CSV
     /// file, or `--check` a design file.
     Design(DesignArgs),
@@ -70,7 +70,7 @@ pub struct WorstCaseArgs {
 /// Run `agv study ...`.
 pub fn run(args: StudyArgs, quiet: bool) -> Result<u8> {
     match args.study {
-        AnyStudy::Study(s) => study::run(study::StudyArgs { study: s }, quiet),
+        AnyStudy::Study(s) => study::run(study::StudyArgs { study: *s }, quiet),
         AnyStudy::Design(a) => design(&a, quiet).map(|()| 0),
         AnyStudy::WorstCase(a) => worst_case(&a, quiet).map(|()| 0),
     }
@@ -419,4 +419,31 @@ fn report(
         r.push_str(&votes_md(s, if s.kind == MetricKind::Load { "N" } else { "m^2" }));
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_design_file_is_written_and_read_back_as_parameter_sets() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("d.csv");
+        design(&DesignArgs { n: 20, seed: 3, out: out.clone(), check: None }, true).unwrap();
+        let text = std::fs::read_to_string(&out).unwrap();
+        let (d, sets) = robust::read_design(&text).unwrap();
+        assert_eq!((d.samples.len(), d.seed), (20, 3));
+        assert!(d.one_per_level() && d.max_correlation <= 0.1);
+        // The factors file beside it holds the same sets.
+        let factors = std::fs::read_to_string(dir.path().join("d-factors.csv")).unwrap();
+        let rows: Vec<&str> = factors.lines().collect();
+        assert_eq!(rows.len(), 21);
+        assert!(rows[0].starts_with("scenario,Ms,Mu"));
+        let first: Vec<f64> = rows[1].split(',').skip(1).map(|c| c.parse().unwrap()).collect();
+        assert_eq!(first, sets[0].factors.to_vec());
+        // --check accepts it and refuses a broken file.
+        design(&DesignArgs { n: 0, seed: 0, out: PathBuf::new(), check: Some(out.clone()) }, true).unwrap();
+        std::fs::write(&out, text.replace("Ms,", "Mx,")).unwrap();
+        assert!(design(&DesignArgs { n: 0, seed: 0, out: PathBuf::new(), check: Some(out) }, true).is_err());
+    }
 }

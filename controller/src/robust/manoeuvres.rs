@@ -178,7 +178,8 @@ mod tests {
         let r = simulate(&model, &Manoeuvre { delta_deg: 0.0, ..FIG_7_4 });
         assert!(r.y.iter().all(|y| y.abs() < 1e-12) && r.metrics().m_traj.abs() < 1e-9);
         let p = &model.params;
-        let rear = 0.5 * (p.fz_r0() + p.k_zx * -1.0);
+        // (6.22) at a_x = -1 m/s^2, V = omega_z = 0.
+        let rear = 0.5 * (p.fz_r0() - p.k_zx);
         assert!((r.metrics().m_load - rear).abs() < 1e-6);
         // Travelled distance U0 t + a_x t^2 / 2 along x.
         assert!((r.x.last().unwrap() - (16.0 * 2.0 - 0.5 * 4.0)).abs() < 1e-9);
