@@ -501,6 +501,51 @@ mod tests {
         assert_eq!((got[0].0, got[0].1.corner), (0, 7));
     }
 
+    fn thesis_corner(name: &str) -> usize {
+        corner_index(&super::super::thesis_worst_case(name).unwrap().factors).unwrap()
+    }
+
+    #[test]
+    fn the_corner_check_on_the_thesis_model_finds_its_worst_cases() {
+        // The thesis's 3-DoF model (Table 6.1's K's) on A, B, C of Sec. 7.4.3.
+        let base = VehicleParams::default();
+        let checks: Vec<CornerCheck> = manoeuvres::CHECK.iter().map(|(_, m)| corner_check(&base, m, 2)).collect();
+        // Accelerating (A): S1 and S2 are the actual worst cases of all 4096.
+        assert_eq!(checks[0].stiffest, thesis_corner("S1"));
+        assert_eq!(checks[0].smallest_load, thesis_corner("S2"));
+        // Decelerating, the lower h_CG is stiffer: S3 (Table 7.4).
+        assert_eq!(checks[1].stiffest, thesis_corner("S3"));
+        assert_eq!(checks[2].stiffest, thesis_corner("S3"));
+        // Hard deceleration (C): the smallest load is S6's, and S5 and S6 are less likely
+        // worst cases by the envelope rule (the thesis's S4 differs from ours in M_s only).
+        assert_eq!(checks[2].smallest_load, thesis_corner("S6"));
+        let s2 = super::super::thesis_worst_case("S2").unwrap().factors;
+        let less: Vec<usize> =
+            less_likely_load(&checks[1..], &s2, &base, ENVELOPE_SHARE).iter().map(|(_, e)| e.corner).collect();
+        assert!(less.contains(&thesis_corner("S5")) && less.contains(&thesis_corner("S6")), "{less:?}");
+        assert!(less.contains(&(thesis_corner("S4") & !1)), "S4 with M_s low: {less:?}");
+    }
+
+    /// Algorithm 1 on the 3021 manoeuvres of Table 7.2 (about 5 min on two cores; `agv study
+    /// worst-case` runs the same).
+    #[test]
+    #[ignore]
+    fn algorithm_1_on_table_7_2_finds_the_thesiss_s1_and_s2() {
+        let base = VehicleParams::default();
+        let ms = manoeuvres::table_7_2();
+        let eval = ModelEval { base: &base, manoeuvres: &ms };
+        let s = SearchSettings::default();
+        for (kind, name) in [(MetricKind::Traj, "S1"), (MetricKind::Load, "S2")] {
+            let f = |set: &[f64; 12], j: usize| {
+                let m = eval.metrics(set, j);
+                (kind.of(&m), m.safe)
+            };
+            let r = search(kind, ms.len(), &f, &s);
+            assert!(r.converged);
+            assert_eq!(r.worst, super::super::thesis_worst_case(name).unwrap().factors, "{name}");
+        }
+    }
+
     #[test]
     fn par_map_keeps_the_order() {
         assert_eq!(par_map(10, 3, |i| i * i), (0..10).map(|i| i * i).collect::<Vec<_>>());
