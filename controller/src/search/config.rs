@@ -41,6 +41,15 @@ pub struct SearchConfig {
     pub target_radius: f64,
     /// Worker threads (each with its own predictor); 0: the available parallelism.
     pub threads: usize,
+    /// Branch-and-bound: skip a subtree whose lower bound on J is above the best complete
+    /// leaf's J found so far. Exact (the same best leaf as the full search) as long as no
+    /// predicted front-centre step is longer than `reach_factor` U_0 dt; on by default.
+    pub prune: bool,
+    /// The bound's assumption on the predicted front centre's speed, as a multiple of U_0:
+    /// over the rest of the horizon the front centre travels at most `reach_factor` U_0 per
+    /// unit time. Checked on every simulated step (a search that sees a faster step is run
+    /// again without pruning).
+    pub reach_factor: f64,
 }
 
 impl SearchConfig {
@@ -66,6 +75,8 @@ impl SearchConfig {
             range_slack: 0.5,
             target_radius: 5.0,
             threads: 0,
+            prune: true,
+            reach_factor: 1.05,
         }
     }
 
@@ -97,6 +108,11 @@ impl SearchConfig {
         ensure!(self.w_cf >= 0.0, "w_cf = {} must not be negative", self.w_cf);
         ensure!(self.delta_max > 0.0 && self.delta_max < 0.7, "delta_max = {} rad is out of range", self.delta_max);
         ensure!(self.safety_margin >= 0.0, "l_SM = {} m must not be negative", self.safety_margin);
+        ensure!(
+            self.reach_factor >= 1.0 && self.reach_factor.is_finite(),
+            "the reach factor {} must be at least 1 (the front centre moves at U_0 or faster)",
+            self.reach_factor
+        );
         Ok(())
     }
 }

@@ -31,6 +31,8 @@ pub struct ExhaustiveSearch {
     plant: Option<PlantState>,
     /// The last executed plan and its step's time.
     previous: Option<(f64, Plan)>,
+    /// The pool indices of the last step's best leaf (the next search visits them first).
+    previous_levels: Option<Vec<usize>>,
 }
 
 impl ExhaustiveSearch {
@@ -70,6 +72,7 @@ impl ExhaustiveSearch {
             workers,
             plant: None,
             previous: None,
+            previous_levels: None,
         })
     }
 
@@ -118,8 +121,14 @@ impl Controller for ExhaustiveSearch {
         let started = Instant::now();
         let safe = SafePolygon::from_scan(obs.scan, &self.perception, self.cfg.range_slack);
         let pool = self.cfg.pool();
-        let problem =
-            Problem { cfg: &self.cfg, pool, target: self.target, start: obs.state, plant: self.plant.as_ref() };
+        let problem = Problem {
+            cfg: &self.cfg,
+            pool,
+            target: self.target,
+            start: obs.state,
+            plant: self.plant.as_ref(),
+            hint: self.previous_levels.take(),
+        };
         let found = tree::search(&problem, &mut self.workers, &|x, y| safe.contains(x, y));
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
         let (best, deepest, leaves, nodes, why) = match found {
@@ -129,6 +138,7 @@ impl Controller for ExhaustiveSearch {
                 (None, None, 0, 0, format!("the search failed: {e}"))
             }
         };
+        self.previous_levels = best.as_ref().map(|b| b.levels.clone());
         let (status, objective) = match &best {
             Some(b) => (SolveStatus::Solved(Status::Converged), b.cost),
             None => (SolveStatus::NotSolved(why.clone()), f64::NAN),

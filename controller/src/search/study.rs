@@ -26,6 +26,8 @@ pub struct Overrides {
     pub time_limit: Option<f64>,
     /// Predict the load-transfer variants without the drag's share.
     pub no_drag_load_transfer: bool,
+    /// Search every branch (no branch-and-bound, [`SearchConfig::prune`]).
+    pub no_prune: bool,
 }
 
 /// The run configuration and the controller for `scenario` with `model`.
@@ -48,6 +50,7 @@ pub fn setup(
     s.tp = o.tp.unwrap_or(s.tp);
     s.te = o.te.map(|t| (t / s.dt).round() * s.dt).unwrap_or(s.te);
     s.threads = o.threads.unwrap_or(s.threads);
+    s.prune = !o.no_prune;
     let c = ExhaustiveSearch::new(s, model, &cfg.scenario, Some(fmu), !o.no_drag_load_transfer)?;
     Ok((cfg, c))
 }

@@ -5,13 +5,21 @@
 //! limit is cut there; every complete leaf costs J = s_f + w_cf d (B.8, B.9, B.15), s_f
 //! the end point's distance to the target unless the path reaches the target on the way.
 //! The subtrees below the first two levels are shared out to the workers.
+//!
+//! Branch-and-bound (`SearchConfig::prune`): a subtree is skipped, before or while its first
+//! interval is simulated, when a lower bound on the J of every leaf below it is above the
+//! least J of the complete leaves found so far by any worker. The bound: d (B.15) only grows
+//! with the remaining intervals, and the leaf's s_f (B.9) is at least the present point's
+//! distance to the target less the distance the front centre can still travel (at most
+//! `reach_factor` U_0 per unit time), or the least distance met so far when that is within
+//! the target radius already. Ties are never pruned, so the tie rules choose the same leaf.
 
 use super::config::SearchConfig;
 use super::predictor::Rollout;
 use crate::control::VehicleState;
 use crate::sim::plant::PlantState;
 use anyhow::{anyhow, Result};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// A branch of the tree: its levels, cost terms and predicted path.
@@ -49,12 +57,20 @@ pub struct SearchResult {
     /// The least-cost branch among the deepest that stayed feasible (the fall-back when no
     /// leaf survives); equal to `best` when one did.
     pub deepest: Option<Branch>,
-    /// Complete feasible leaves.
+    /// Complete feasible leaves evaluated (all of them without pruning).
     pub leaves: usize,
-    /// Intervals simulated (tree nodes, those shared by two workers counted twice).
+    /// Intervals simulated, whole or in part (tree nodes, those shared by two workers
+    /// counted twice).
     pub nodes: usize,
     /// Intervals cut by a constraint.
     pub dropped: usize,
+    /// Subtrees skipped by the bound (before or during their first interval).
+    pub pruned: usize,
+    /// The longest predicted front-centre step seen, over U_0 dt.
+    pub max_step_ratio: f64,
+    /// The search was run again without pruning because a predicted step was longer than
+    /// the bound assumes.
+    pub rerun_unpruned: bool,
 }
 
 impl SearchResult {
@@ -62,6 +78,8 @@ impl SearchResult {
         self.leaves += o.leaves;
         self.nodes += o.nodes;
         self.dropped += o.dropped;
+        self.pruned += o.pruned;
+        self.max_step_ratio = self.max_step_ratio.max(o.max_step_ratio);
         if let Some(b) = o.best {
             self.consider_leaf(b);
         }
@@ -95,6 +113,9 @@ pub struct Problem<'a> {
     pub target: (f64, f64),
     pub start: VehicleState,
     pub plant: Option<&'a PlantState>,
+    /// Pool indices to visit first (the previous step's best leaf), so that a good bound
+    /// arrives early; any order gives the same result.
+    pub hint: Option<Vec<usize>>,
 }
 
 /// Move `from` towards `to` by at most `step`.
@@ -102,53 +123,128 @@ fn approach(from: f64, to: f64, step: f64) -> f64 {
     from + (to - from).clamp(-step, step)
 }
 
+/// The least J of the complete leaves found so far, shared by the workers: the bits of a
+/// non-negative f64 (J >= 0), whose order as integers is the order of the numbers.
+struct Incumbent(AtomicU64);
+
+impl Incumbent {
+    fn new() -> Self {
+        Self(AtomicU64::new(f64::INFINITY.to_bits()))
+    }
+
+    fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(Ordering::Relaxed))
+    }
+
+    fn offer(&self, cost: f64) {
+        if cost >= 0.0 {
+            self.0.fetch_min(cost.to_bits(), Ordering::Relaxed);
+        }
+    }
+
+    /// Is a lower bound `lb` above the incumbent (with a hair for rounding, so that equal
+    /// costs are never pruned)?
+    fn beats(&self, lb: f64) -> bool {
+        let best = self.get();
+        best.is_finite() && lb > best + 1e-9 * best.max(1.0)
+    }
+}
+
+/// How an interval ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum End {
+    Done,
+    /// A constraint cut it.
+    Cut,
+    /// The bound showed that no leaf below it can beat the incumbent.
+    Pruned,
+}
+
 /// The search state of one worker along its current branch.
 struct Walk<'p, 'a, F> {
     p: &'p Problem<'a>,
     safe: &'p F,
+    incumbent: &'p Incumbent,
+    prune: bool,
     levels: Vec<usize>,
     path: Vec<(f64, f64)>,
     steering: Vec<f64>,
+    /// The least distance to the target along `path` up to each point.
+    nearest: Vec<f64>,
+    /// d (B.15) [rad] after each depth of `levels` (entry 0: none), summed in the order
+    /// [`Walk::branch`] sums it.
+    d_rad: Vec<f64>,
     out: SearchResult,
 }
 
 impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
-    /// Simulate one interval from the angle `delta` towards pool level `level`; false if a
-    /// constraint cut it.
-    fn interval(&mut self, r: &mut dyn Rollout, delta: f64, level: f64) -> Result<bool> {
+    fn dist(&self, (x, y): (f64, f64)) -> f64 {
+        let (tx, ty) = self.p.target;
+        (tx - x).hypot(ty - y)
+    }
+
+    /// The present point: the path's end, or the start.
+    fn point(&self) -> (f64, f64) {
+        self.path.last().copied().unwrap_or((self.p.start.x, self.p.start.y))
+    }
+
+    /// A lower bound on s_f (B.9) of every leaf below the present point, `remaining` [s] of
+    /// prediction left: the end point is at most the reach away from here, and a leaf
+    /// that meets the target radius costs its least distance, which is at least the least
+    /// so far or the least still reachable.
+    fn s_f_bound(&self, remaining: f64) -> f64 {
+        let cfg = self.p.cfg;
+        let reach = cfg.reach_factor * cfg.speed * remaining;
+        let ahead = (self.dist(self.point()) - reach).max(0.0);
+        match self.nearest.last() {
+            Some(&n) if n <= cfg.target_radius => n.min(ahead),
+            _ => ahead,
+        }
+    }
+
+    /// Would every leaf below the present point, with d at least `d_rad` [rad], cost more
+    /// than the incumbent?
+    fn prunable(&self, d_rad: f64, remaining: f64) -> bool {
+        self.prune && self.incumbent.beats(self.s_f_bound(remaining) + self.p.cfg.w_cf * d_rad.to_degrees())
+    }
+
+    /// Simulate one interval from the angle `delta` towards pool level `level`, with d
+    /// `d_rad` once this level is taken and `after` prediction steps below this interval.
+    fn interval(&mut self, r: &mut dyn Rollout, delta: f64, level: f64, d_rad: f64, after: usize) -> Result<End> {
         let cfg = self.p.cfg;
         let step = cfg.gamma_max * cfg.dt;
+        let n = cfg.steps_per_interval();
         let mut delta = delta;
         self.out.nodes += 1;
-        for _ in 0..cfg.steps_per_interval() {
+        for k in 0..n {
             delta = approach(delta, level, step);
             let q = r.step(delta, cfg.dt)?;
+            let (x0, y0) = self.point();
+            self.out.max_step_ratio = self.out.max_step_ratio.max((q.x - x0).hypot(q.y - y0) / (cfg.speed * cfg.dt));
+            let near = self.dist((q.x, q.y)).min(self.nearest.last().copied().unwrap_or(f64::INFINITY));
             self.path.push((q.x, q.y));
             self.steering.push(delta);
+            self.nearest.push(near);
             if !(self.safe)(q.x, q.y) || q.min_load.is_some_and(|l| l < cfg.min_predicted_load) {
                 self.out.dropped += 1;
-                return Ok(false);
+                return Ok(End::Cut);
+            }
+            if self.prunable(d_rad, (n - 1 - k + after) as f64 * cfg.dt) {
+                self.out.pruned += 1;
+                return Ok(End::Pruned);
             }
         }
-        Ok(true)
+        Ok(End::Done)
     }
 
     /// The branch as it stands.
     fn branch(&self) -> Branch {
         // s_f (B.9) is the end point's distance to the target, or the least distance along
         // the path when the prediction reaches the target before its end (the run ends there).
-        let (tx, ty) = self.p.target;
-        let dist = |&(x, y): &(f64, f64)| (tx - x).hypot(ty - y);
-        let end = self.path.last().map(dist).unwrap_or_else(|| dist(&(self.p.start.x, self.p.start.y)));
-        let nearest = self.path.iter().map(dist).fold(f64::INFINITY, f64::min);
+        let end = self.dist(self.point());
+        let nearest = self.nearest.last().copied().unwrap_or(f64::INFINITY);
         let s_f = if nearest <= self.p.cfg.target_radius { nearest } else { end };
-        let mut prev = self.p.start.delta;
-        let mut d = 0.0;
-        for &i in &self.levels {
-            d += (self.p.pool[i] - prev).abs();
-            prev = self.p.pool[i];
-        }
-        let d_deg = d.to_degrees();
+        let d_deg = self.d_rad.last().copied().unwrap_or(0.0).to_degrees();
         Branch {
             levels: self.levels.clone(),
             cost: s_f + self.p.cfg.w_cf * d_deg,
@@ -159,61 +255,163 @@ impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
         }
     }
 
-    /// Depth-first below the present branch, at `depth`.
-    fn dfs(&mut self, r: &mut dyn Rollout, depth: usize) -> Result<()> {
+    /// The pool level at `depth` (the angle at the step for none).
+    fn level_at(&self, depth: usize) -> f64 {
+        depth.checked_sub(1).map(|i| self.p.pool[self.levels[i]]).unwrap_or(self.p.start.delta)
+    }
+
+    /// d once level `i` is taken below the present branch [rad]: the same sums as
+    /// [`Walk::branch`]'s, in the same order.
+    fn d_with(&self, i: usize) -> f64 {
+        let depth = self.levels.len();
+        self.d_rad[depth] + (self.p.pool[i] - self.level_at(depth)).abs()
+    }
+
+    /// Prediction steps below the interval at `depth`.
+    fn steps_after(&self, depth: usize) -> usize {
+        (self.p.cfg.np - depth - 1) * self.p.cfg.steps_per_interval()
+    }
+
+    /// Take level `i` at the present depth, simulated from the present state; false if it
+    /// was cut or pruned (the branch is then as before).
+    fn take(&mut self, r: &mut dyn Rollout, i: usize) -> Result<bool> {
+        let depth = self.levels.len();
+        let d = self.d_with(i);
+        let mark = self.path.len();
+        let delta = self.steering.last().copied().unwrap_or(self.p.start.delta);
+        if self.interval(r, delta, self.p.pool[i], d, self.steps_after(depth))? != End::Done {
+            self.truncate(mark);
+            return Ok(false);
+        }
+        self.levels.push(i);
+        self.d_rad.push(d);
+        if self.levels.len() < self.p.cfg.np {
+            let b = self.branch();
+            self.out.consider_partial(b);
+        }
+        Ok(true)
+    }
+
+    fn truncate(&mut self, mark: usize) {
+        self.path.truncate(mark);
+        self.steering.truncate(mark);
+        self.nearest.truncate(mark);
+    }
+
+    /// Undo the last [`Walk::take`].
+    fn untake(&mut self, mark: usize) {
+        self.levels.pop();
+        self.d_rad.pop();
+        self.truncate(mark);
+    }
+
+    /// The order to visit the levels below the present branch: the hint's level first when
+    /// the branch follows the hint, then the least change of level (the least d), then the
+    /// lower index.
+    fn order(&self) -> Vec<usize> {
+        let depth = self.levels.len();
+        let hinted =
+            self.p.hint.as_ref().filter(|h| h.len() > depth && h[..depth] == self.levels[..]).map(|h| h[depth]);
+        let mut v: Vec<usize> = (0..self.p.pool.len()).collect();
+        if self.prune {
+            let from = self.level_at(depth);
+            v.sort_by(|&a, &b| {
+                let key = |i: usize| (Some(i) != hinted, (self.p.pool[i] - from).abs());
+                let (ka, kb) = (key(a), key(b));
+                ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(a.cmp(&b))
+            });
+        }
+        v
+    }
+
+    /// Depth-first below the present branch.
+    fn dfs(&mut self, r: &mut dyn Rollout) -> Result<()> {
+        let depth = self.levels.len();
         if depth == self.p.cfg.np {
             self.out.leaves += 1;
             let b = self.branch();
+            self.incumbent.offer(b.cost);
             self.out.consider_leaf(b);
             return Ok(());
         }
-        r.save(depth)?;
-        let delta = self.steering.last().copied().unwrap_or(self.p.start.delta);
+        let remaining = (self.steps_after(depth) + self.p.cfg.steps_per_interval()) as f64 * self.p.cfg.dt;
         let mark = self.path.len();
-        for (i, &level) in self.p.pool.iter().enumerate() {
-            if i > 0 {
+        // The state here is saved before the first child is simulated and restored before
+        // each later one.
+        let (mut saved, mut dirty) = (false, false);
+        for i in self.order() {
+            if self.prunable(self.d_with(i), remaining) {
+                self.out.pruned += 1;
+                continue;
+            }
+            if !saved {
+                r.save(depth)?;
+                saved = true;
+            }
+            if dirty {
                 r.restore(depth)?;
             }
-            let ok = self.interval(r, delta, level)?;
-            self.levels.push(i);
-            if ok {
-                if depth + 1 < self.p.cfg.np {
-                    let b = self.branch();
-                    self.out.consider_partial(b);
-                }
-                self.dfs(r, depth + 1)?;
+            dirty = true;
+            if self.take(r, i)? {
+                self.dfs(r)?;
+                self.untake(mark);
             }
-            self.levels.pop();
-            self.path.truncate(mark);
-            self.steering.truncate(mark);
         }
         Ok(())
     }
 
     /// A subtree below the prefix of pool indices `prefix`, from the step's state.
     fn task(&mut self, r: &mut dyn Rollout, prefix: &[usize]) -> Result<()> {
-        r.begin(&self.p.start, self.p.plant)?;
         self.levels.clear();
         self.path.clear();
         self.steering.clear();
+        self.nearest.clear();
+        self.d_rad.clear();
+        self.d_rad.push(0.0);
+        // The whole subtree may be out of reach of the incumbent already.
+        let total = self.p.cfg.np * self.p.cfg.steps_per_interval();
+        let mut d = 0.0;
+        let mut prev = self.p.start.delta;
         for &i in prefix {
-            let delta = self.steering.last().copied().unwrap_or(self.p.start.delta);
-            if !self.interval(r, delta, self.p.pool[i])? {
+            d += (self.p.pool[i] - prev).abs();
+            prev = self.p.pool[i];
+        }
+        if self.prunable(d, total as f64 * self.p.cfg.dt) {
+            self.out.pruned += 1;
+            return Ok(());
+        }
+        r.begin(&self.p.start, self.p.plant)?;
+        for &i in prefix {
+            if !self.take(r, i)? {
                 return Ok(());
             }
-            self.levels.push(i);
-            if self.levels.len() < self.p.cfg.np {
-                let b = self.branch();
-                self.out.consider_partial(b);
-            }
         }
-        self.dfs(r, prefix.len())
+        self.dfs(r)
     }
 }
 
 /// Search the tree of `p` with the `workers` (one thread each) and the safe-region test
-/// `safe(x, y)`.
+/// `safe(x, y)`. With pruning on, a search that predicts a step longer than the bound
+/// assumes (`SearchConfig::reach_factor`) is run again without pruning.
 pub fn search<F>(p: &Problem, workers: &mut [Box<dyn Rollout>], safe: &F) -> Result<SearchResult>
+where
+    F: Fn(f64, f64) -> bool + Sync,
+{
+    let r = search_with(p, workers, safe, p.cfg.prune)?;
+    if !p.cfg.prune || r.max_step_ratio <= p.cfg.reach_factor {
+        return Ok(r);
+    }
+    log::warn!(
+        "a predicted step of {:.4} U_0 dt is longer than the bound's {} U_0 dt: the search is run again without pruning",
+        r.max_step_ratio,
+        p.cfg.reach_factor
+    );
+    let mut full = search_with(p, workers, safe, false)?;
+    full.rerun_unpruned = true;
+    Ok(full)
+}
+
+fn search_with<F>(p: &Problem, workers: &mut [Box<dyn Rollout>], safe: &F, prune: bool) -> Result<SearchResult>
 where
     F: Fn(f64, f64) -> bool + Sync,
 {
@@ -223,24 +421,42 @@ where
     let ns = p.pool.len();
     // Prefixes of the first two levels (one when n_p = 1, none for a single worker).
     let depth = if workers.len() == 1 { 0 } else { p.cfg.np.min(2) };
-    let tasks: Vec<Vec<usize>> = match depth {
+    let mut tasks: Vec<Vec<usize>> = match depth {
         0 => vec![Vec::new()],
         1 => (0..ns).map(|i| vec![i]).collect(),
         _ => (0..ns * ns).map(|k| vec![k / ns, k % ns]).collect(),
     };
+    if prune {
+        // The hint's prefix first, then by the prefix's d (the leaves most likely cheap).
+        let d = |t: &[usize]| {
+            let mut prev = p.start.delta;
+            t.iter().fold(0.0, |acc, &i| {
+                let s = acc + (p.pool[i] - prev).abs();
+                prev = p.pool[i];
+                s
+            })
+        };
+        let hinted = |t: &[usize]| p.hint.as_ref().is_some_and(|h| h.len() >= t.len() && h[..t.len()] == *t);
+        tasks.sort_by(|a, b| hinted(b).cmp(&hinted(a)).then(d(a).total_cmp(&d(b))).then(a.cmp(b)));
+    }
+    let incumbent = Incumbent::new();
     let next = AtomicUsize::new(0);
     let total = Mutex::new(SearchResult::default());
     let first_error = Mutex::new(None);
     std::thread::scope(|s| {
         for w in workers.iter_mut() {
-            let (tasks, next, total, first_error) = (&tasks, &next, &total, &first_error);
+            let (tasks, next, total, first_error, incumbent) = (&tasks, &next, &total, &first_error, &incumbent);
             s.spawn(move || {
                 let mut walk = Walk {
                     p,
                     safe,
+                    incumbent,
+                    prune,
                     levels: Vec::new(),
                     path: Vec::new(),
                     steering: Vec::new(),
+                    nearest: Vec::new(),
+                    d_rad: Vec::new(),
                     out: Default::default(),
                 };
                 loop {
@@ -314,7 +530,14 @@ mod tests {
             range_slack: 0.0,
             target_radius: 1.0,
             threads: 1,
+            prune: true,
+            // The toy moves at 10 sqrt(1 + delta^2) m/s, at most 11.18 m/s in this pool.
+            reach_factor: 1.12,
         }
+    }
+
+    fn toys(n: usize) -> Vec<Box<dyn Rollout>> {
+        (0..n).map(|_| Box::new(Toy::default()) as Box<dyn Rollout>).collect()
     }
 
     /// Pool {-0.5, 0, 0.5} rad, two 1 s intervals: the end points are x = 5 (l1 + l2) m at
@@ -325,26 +548,71 @@ mod tests {
     /// (-1, 1): left first, then right around the block, not the greedy right turn.
     #[test]
     fn the_search_finds_the_hand_worked_optimum_around_one_block() {
-        let cfg = config();
-        let problem =
-            Problem { cfg: &cfg, pool: cfg.pool(), target: (2.0, 20.0), start: VehicleState::default(), plant: None };
-        assert_eq!(problem.pool, vec![-0.5, 0.0, 0.5]);
         let safe = |x: f64, y: f64| !((-0.5..=3.0).contains(&x) && (12.0..=16.0).contains(&y));
-        for n in [1, 2, 3] {
-            let mut workers: Vec<Box<dyn Rollout>> =
-                (0..n).map(|_| Box::new(Toy::default()) as Box<dyn Rollout>).collect();
-            let r = search(&problem, &mut workers, &safe).unwrap();
-            let best = r.best.expect("a leaf survives");
-            assert_eq!(best.levels, vec![0, 2], "{n} workers");
-            assert_eq!(r.leaves, 6, "{n} workers");
-            let unit = 0.5f64.to_degrees() * 0.02;
-            assert!((best.s_f - 2.0).abs() < 1e-9 && (best.d_deg - 1.5f64.to_degrees()).abs() < 1e-9);
-            assert!((best.cost - (2.0 + 3.0 * unit)).abs() < 1e-9, "{}", best.cost);
-            let &(x, y) = best.path.last().unwrap();
-            assert!((x - 0.0).abs() < 1e-9 && (y - 20.0).abs() < 1e-9, "({x}, {y})");
-            assert_eq!(best.steering.len(), 200);
-            assert_eq!(r.deepest.as_ref().map(|b| b.levels.clone()), Some(vec![0, 2]));
+        let unit = 0.5f64.to_degrees() * 0.02;
+        let mut full: Option<Branch> = None;
+        for prune in [false, true] {
+            let cfg = SearchConfig { prune, ..config() };
+            let problem = Problem {
+                cfg: &cfg,
+                pool: cfg.pool(),
+                target: (2.0, 20.0),
+                start: VehicleState::default(),
+                plant: None,
+                hint: None,
+            };
+            assert_eq!(problem.pool, vec![-0.5, 0.0, 0.5]);
+            for n in [1, 2, 3] {
+                let r = search(&problem, &mut toys(n), &safe).unwrap();
+                let best = r.best.expect("a leaf survives");
+                assert_eq!(best.levels, vec![0, 2], "{n} workers, pruning {prune}");
+                assert!((best.s_f - 2.0).abs() < 1e-9 && (best.d_deg - 1.5f64.to_degrees()).abs() < 1e-9);
+                assert!((best.cost - (2.0 + 3.0 * unit)).abs() < 1e-9, "{}", best.cost);
+                let &(x, y) = best.path.last().unwrap();
+                assert!((x - 0.0).abs() < 1e-9 && (y - 20.0).abs() < 1e-9, "({x}, {y})");
+                assert_eq!(best.steering.len(), 200);
+                assert_eq!(r.deepest.as_ref().map(|b| b.levels.clone()), Some(vec![0, 2]));
+                assert!(r.max_step_ratio > 1.11 && r.max_step_ratio <= 1.12 && !r.rerun_unpruned);
+                if prune {
+                    // The same leaf to the bit as the full search, from fewer leaves.
+                    assert_eq!(Some(&best), full.as_ref(), "{n} workers");
+                    assert!(r.leaves < 6 && r.pruned > 0, "{n} workers: {} leaves, {} pruned", r.leaves, r.pruned);
+                } else {
+                    assert_eq!((r.leaves, r.pruned), (6, 0), "{n} workers");
+                    full = Some(best);
+                }
+            }
         }
+    }
+
+    /// Visiting the optimum first (the hint) or last changes the work, not the leaf; and a
+    /// bound whose speed assumption the predictions break (here 1.0 U_0 against the toy's
+    /// 1.118 U_0) is not trusted: the search runs again in full.
+    #[test]
+    fn the_pruned_search_ignores_the_visiting_order_and_reruns_when_its_assumption_fails() {
+        let safe = |x: f64, y: f64| !((-0.5..=3.0).contains(&x) && (12.0..=16.0).contains(&y));
+        let cfg = config();
+        let run = |cfg: &SearchConfig, hint: Option<Vec<usize>>| {
+            let problem = Problem {
+                cfg,
+                pool: cfg.pool(),
+                target: (2.0, 20.0),
+                start: VehicleState::default(),
+                plant: None,
+                hint,
+            };
+            search(&problem, &mut toys(1), &safe).unwrap()
+        };
+        let plain = run(&cfg, None);
+        let hinted = run(&cfg, Some(vec![0, 2]));
+        let misled = run(&cfg, Some(vec![2, 2]));
+        assert_eq!(hinted.best, plain.best);
+        assert_eq!(misled.best, plain.best);
+        assert!(hinted.leaves <= plain.leaves, "{} against {}", hinted.leaves, plain.leaves);
+        let tight = run(&SearchConfig { reach_factor: 1.0, ..cfg.clone() }, None);
+        assert!(tight.rerun_unpruned && tight.leaves == 6 && tight.pruned == 0);
+        assert_eq!(tight.best, plain.best);
+        assert!(SearchConfig { reach_factor: 0.9, ..cfg }.validate().is_err());
     }
 
     /// A wall across the whole second interval: no leaf survives, and the fall-back is the
@@ -352,8 +620,14 @@ mod tests {
     #[test]
     fn with_no_surviving_leaf_the_deepest_branch_is_the_fallback() {
         let cfg = config();
-        let problem =
-            Problem { cfg: &cfg, pool: cfg.pool(), target: (2.0, 20.0), start: VehicleState::default(), plant: None };
+        let problem = Problem {
+            cfg: &cfg,
+            pool: cfg.pool(),
+            target: (2.0, 20.0),
+            start: VehicleState::default(),
+            plant: None,
+            hint: None,
+        };
         let safe = |_x: f64, y: f64| y < 15.0;
         let mut workers: Vec<Box<dyn Rollout>> = vec![Box::new(Toy::default()), Box::new(Toy::default())];
         let r = search(&problem, &mut workers, &safe).unwrap();
