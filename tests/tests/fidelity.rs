@@ -1,18 +1,20 @@
 //! The model-fidelity study's pieces against the plant FMU: the 14-DoF predictor (a second
 //! instance of the FMU started from the plant's serialised state) continues the plant bit
 //! for bit, its branches restore exactly, and a CI-sized closed-loop run of the
-//! exhaustive-search MPC on MAP A (the full study: `agv study fidelity`).
+//! exhaustive-search MPC on MAP A (the full study: `agv study fidelity`), and the
+//! branch-and-bound choosing at every step of closed-loop runs the leaf the full search
+//! chooses.
 
 use agv::characterize::Limits;
 use agv::control::speed_hold::SpeedHold;
-use agv::control::VehicleState;
+use agv::control::{Controller, Observation, Step, VehicleState};
 use agv::fmu::Fmu;
 use agv::scenario::Scenario;
 use agv::search::fmu_predictor::FmuRollout;
 use agv::search::study::{self, Overrides};
-use agv::search::{ModelKind, Rollout};
-use agv::sim::closed_loop::Outcome;
-use agv::sim::plant::{PlantConfig, PlantFmu, PlantInputs};
+use agv::search::{ExhaustiveSearch, ModelKind, Rollout};
+use agv::sim::closed_loop::{self, Outcome};
+use agv::sim::plant::{PlantConfig, PlantFmu, PlantInputs, PlantState};
 use std::path::PathBuf;
 
 fn plant_fmu() -> Fmu {
@@ -106,4 +108,100 @@ fn map_a_with_the_linear_constant_load_model_reaches_the_target() {
     // 625 leaves at most per step, each step re-planned at T_e = 0.5 s.
     assert!(res.solves.iter().all(|r| r.regions <= 625 && r.regions > 0));
     assert_eq!(s.mpc_steps, (t / 0.5).ceil() as usize);
+}
+
+/// The pruned search drives; the full search plans from the same observation beside it and
+/// every step's choice of the two is compared.
+struct Twin {
+    pruned: ExhaustiveSearch,
+    full: ExhaustiveSearch,
+    steps: usize,
+    /// Steps whose plans differ (time, what).
+    mismatches: Vec<(f64, String)>,
+    /// Intervals simulated: pruned, full.
+    intervals: (usize, usize),
+    fallbacks: usize,
+}
+
+/// A step's choice to the bit: J, the steering, the predicted path and the fall-back note.
+fn choice(s: &Step) -> (u64, Vec<u64>, Vec<(u64, u64)>, Option<String>) {
+    let plan = s.plan.as_ref().expect("the search records its plan");
+    (
+        s.solves[0].objective.to_bits(),
+        plan.steering.iter().map(|d| d.to_bits()).collect(),
+        plan.path.iter().map(|p| (p.0.to_bits(), p.1.to_bits())).collect(),
+        plan.failsafe.clone(),
+    )
+}
+
+impl Controller for Twin {
+    fn name(&self) -> &str {
+        self.pruned.name()
+    }
+    fn settings(&self) -> serde_json::Value {
+        self.pruned.settings()
+    }
+    fn steering_limit(&self) -> Option<f64> {
+        self.pruned.steering_limit()
+    }
+    fn wants_plant_state(&self) -> bool {
+        self.pruned.wants_plant_state()
+    }
+    fn plant_state(&mut self, state: PlantState) {
+        self.full.plant_state(state.clone());
+        self.pruned.plant_state(state);
+    }
+    fn step(&mut self, obs: &Observation) -> Step {
+        let a = self.pruned.step(obs);
+        let b = self.full.step(obs);
+        self.steps += 1;
+        self.intervals.0 += a.solves[0].iterations;
+        self.intervals.1 += b.solves[0].iterations;
+        let (ca, cb) = (choice(&a), choice(&b));
+        if ca.3.is_some() {
+            self.fallbacks += 1;
+        }
+        if ca != cb {
+            let what = format!("J {} against {}", f64::from_bits(ca.0), f64::from_bits(cb.0));
+            self.mismatches.push((obs.t, what));
+        }
+        a
+    }
+}
+
+/// A closed-loop run of `model` on `map` (for at most `time_limit` s) with the twin.
+fn twin_run(map: &str, model: ModelKind, time_limit: f64) -> (Twin, Outcome) {
+    let fmu = plant_fmu();
+    let limits = Limits::default_hmmwv();
+    let sc = Scenario::load(map).unwrap();
+    let o = Overrides { time_limit: Some(time_limit), ..Default::default() };
+    let (cfg, pruned) = study::setup(&fmu, sc.clone(), model, &limits, &o).unwrap();
+    let (_, full) = study::setup(&fmu, sc, model, &limits, &Overrides { no_prune: true, ..o }).unwrap();
+    assert!(pruned.config().prune && !full.config().prune);
+    let mut twin = Twin { pruned, full, steps: 0, mismatches: Vec::new(), intervals: (0, 0), fallbacks: 0 };
+    let res = closed_loop::run(&fmu, &cfg, &mut twin).unwrap();
+    (twin, res.summary.outcome)
+}
+
+/// MAP A with a 2-DoF model to the target, MAP C with the Magic Formula model through the
+/// start of its turn, and MAP C with the linear model into the wall (steps with no leaf and
+/// their fall-backs): at every step the pruned search picks exactly the full search's leaf,
+/// having simulated fewer intervals.
+#[test]
+fn the_pruned_search_chooses_the_full_searchs_leaf_at_every_step() {
+    for (map, model, limit, outcome) in [
+        ("map-a", ModelKind::LinearLoadTransfer, 60.0, Outcome::Success),
+        ("map-c", ModelKind::MagicFormulaLoadTransfer, 12.0, Outcome::Timeout),
+        ("map-c", ModelKind::Linear, 60.0, Outcome::Collision),
+    ] {
+        let (twin, got) = twin_run(map, model, limit);
+        let name = format!("{map} with {}", model.name());
+        assert_eq!(got, outcome, "{name}");
+        assert!(twin.steps >= 16, "{name}: {} steps", twin.steps);
+        assert!(twin.mismatches.is_empty(), "{name}: {:?}", twin.mismatches);
+        assert!(twin.intervals.0 < twin.intervals.1, "{name}: {:?} intervals", twin.intervals);
+        if model == ModelKind::Linear {
+            assert!(twin.fallbacks > 0, "{name}: no step without a leaf");
+        }
+    }
 }
