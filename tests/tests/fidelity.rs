@@ -203,5 +203,9 @@ fn the_pruned_search_chooses_the_full_searchs_leaf_at_every_step() {
         if model == ModelKind::Linear {
             assert!(twin.fallbacks > 0, "{name}: no step without a leaf");
         }
+        // The bound's speed assumption held on every simulated step.
+        let t = twin.pruned.totals();
+        let reach = twin.pruned.config().reach_factor;
+        assert!(t.reruns_unpruned == 0 && t.max_step_ratio > 0.99 && t.max_step_ratio <= reach, "{name}: {t:?}");
     }
 }

@@ -201,6 +201,13 @@ pub struct FidelityArgs {
     /// drag's load transfer.
     #[arg(long)]
     pub no_drag_load_transfer: bool,
+    /// Search every branch: no branch-and-bound (the same leaves, more work).
+    #[arg(long)]
+    pub no_prune: bool,
+    /// The branch-and-bound's bound on the predicted front centre's speed, in U_0 [default:
+    /// 1.05].
+    #[arg(long)]
+    pub reach_factor: Option<f64>,
 }
 
 /// Run `agv study`.
@@ -533,6 +540,8 @@ fn fidelity(args: FidelityArgs) -> Result<u8> {
         ns: args.ns,
         threads: args.threads,
         no_drag_load_transfer: args.no_drag_load_transfer,
+        no_prune: args.no_prune,
+        reach_factor: args.reach_factor,
         ..Default::default()
     };
     let mut rows = Vec::new();

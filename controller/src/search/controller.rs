@@ -33,6 +33,21 @@ pub struct ExhaustiveSearch {
     previous: Option<(f64, Plan)>,
     /// The pool indices of the last step's best leaf (the next search visits them first).
     previous_levels: Option<Vec<usize>>,
+    totals: Totals,
+}
+
+/// The searches' work over a run, recorded with the settings.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Totals {
+    /// Intervals simulated.
+    pub intervals: usize,
+    /// Subtrees skipped by the bound.
+    pub pruned: usize,
+    /// Searches run again without pruning (a predicted step broke the bound's assumption).
+    pub reruns_unpruned: usize,
+    /// The longest predicted front-centre step of any search, over U_0 dt (the bound
+    /// assumes at most `reach_factor`).
+    pub max_step_ratio: f64,
 }
 
 impl ExhaustiveSearch {
@@ -73,6 +88,7 @@ impl ExhaustiveSearch {
             plant: None,
             previous: None,
             previous_levels: None,
+            totals: Totals::default(),
         })
     }
 
@@ -82,6 +98,11 @@ impl ExhaustiveSearch {
 
     pub fn model(&self) -> ModelKind {
         self.model
+    }
+
+    /// The searches' work so far.
+    pub fn totals(&self) -> Totals {
+        self.totals
     }
 
     /// The steering of the previous plan from time `t` on, if it reaches past `t`.
@@ -102,6 +123,7 @@ impl Controller for ExhaustiveSearch {
             "prediction_model": self.model.name(),
             "search": self.cfg,
             "perception": self.perception,
+            "search_totals": self.totals,
         })
     }
 
@@ -132,7 +154,22 @@ impl Controller for ExhaustiveSearch {
         let found = tree::search(&problem, &mut self.workers, &|x, y| safe.contains(x, y));
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
         let (best, deepest, leaves, nodes, why) = match found {
-            Ok(r) => (r.best, r.deepest, r.leaves, r.nodes, "no leaf survived".to_string()),
+            Ok(r) => {
+                let t = &mut self.totals;
+                t.intervals += r.nodes;
+                t.pruned += r.pruned;
+                t.reruns_unpruned += usize::from(r.rerun_unpruned);
+                t.max_step_ratio = t.max_step_ratio.max(r.max_step_ratio);
+                log::debug!(
+                    "t = {:.2} s: {} leaves, {} intervals, {} pruned, longest step {:.5} U_0 dt",
+                    obs.t,
+                    r.leaves,
+                    r.nodes,
+                    r.pruned,
+                    r.max_step_ratio
+                );
+                (r.best, r.deepest, r.leaves, r.nodes, "no leaf survived".to_string())
+            }
             Err(e) => {
                 log::warn!("t = {:.2} s: the search failed: {e:#}", obs.t);
                 (None, None, 0, 0, format!("the search failed: {e}"))

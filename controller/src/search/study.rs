@@ -28,6 +28,8 @@ pub struct Overrides {
     pub no_drag_load_transfer: bool,
     /// Search every branch (no branch-and-bound, [`SearchConfig::prune`]).
     pub no_prune: bool,
+    /// The bound's speed assumption [`SearchConfig::reach_factor`].
+    pub reach_factor: Option<f64>,
 }
 
 /// The run configuration and the controller for `scenario` with `model`.
@@ -51,6 +53,7 @@ pub fn setup(
     s.te = o.te.map(|t| (t / s.dt).round() * s.dt).unwrap_or(s.te);
     s.threads = o.threads.unwrap_or(s.threads);
     s.prune = !o.no_prune;
+    s.reach_factor = o.reach_factor.unwrap_or(s.reach_factor);
     let c = ExhaustiveSearch::new(s, model, &cfg.scenario, Some(fmu), !o.no_drag_load_transfer)?;
     Ok((cfg, c))
 }
