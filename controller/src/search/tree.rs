@@ -174,6 +174,8 @@ struct Walk<'p, 'a, F> {
     /// d (B.15) [rad] after each depth of `levels` (entry 0: none), summed in the order
     /// [`Walk::branch`] sums it.
     d_rad: Vec<f64>,
+    /// The first intervals simulated so far, by level.
+    first: Vec<First>,
     out: SearchResult,
 }
 
@@ -380,14 +382,60 @@ impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
             self.out.pruned += 1;
             return Ok(());
         }
-        r.begin(&self.p.start, self.p.plant)?;
-        for &i in prefix {
+        let Some((&a, rest)) = prefix.split_first() else {
+            r.begin(&self.p.start, self.p.plant)?;
+            return self.dfs(r);
+        };
+        // The first interval is simulated once per worker and kept (its predictor state in
+        // slot n_p + a); a cut or pruned one stays so, as the incumbent only falls.
+        let slot = self.p.cfg.np + a;
+        match &self.first[a] {
+            First::Dead => return Ok(()),
+            First::Ready { path, steering, nearest, d_rad } => {
+                r.restore(slot)?;
+                self.path.clone_from(path);
+                self.steering.clone_from(steering);
+                self.nearest.clone_from(nearest);
+                self.levels.push(a);
+                self.d_rad.push(*d_rad);
+            }
+            First::Unknown => {
+                r.begin(&self.p.start, self.p.plant)?;
+                if !self.take(r, a)? {
+                    self.first[a] = First::Dead;
+                    return Ok(());
+                }
+                r.save(slot)?;
+                self.first[a] = First::Ready {
+                    path: self.path.clone(),
+                    steering: self.steering.clone(),
+                    nearest: self.nearest.clone(),
+                    d_rad: self.d_rad[1],
+                };
+            }
+        }
+        for &i in rest {
             if !self.take(r, i)? {
                 return Ok(());
             }
         }
         self.dfs(r)
     }
+}
+
+/// A worker's first interval of one level, kept across its tasks.
+#[derive(Clone, Debug)]
+enum First {
+    Unknown,
+    /// Cut or pruned.
+    Dead,
+    /// Simulated: its path, steering, least distances and d [rad].
+    Ready {
+        path: Vec<(f64, f64)>,
+        steering: Vec<f64>,
+        nearest: Vec<f64>,
+        d_rad: f64,
+    },
 }
 
 /// Search the tree of `p` with the `workers` (one thread each) and the safe-region test
@@ -457,6 +505,7 @@ where
                     steering: Vec::new(),
                     nearest: Vec::new(),
                     d_rad: Vec::new(),
+                    first: vec![First::Unknown; ns],
                     out: Default::default(),
                 };
                 loop {
