@@ -124,7 +124,9 @@ struct Twin {
 }
 
 /// A step's choice to the bit: J, the steering, the predicted path and the fall-back note.
-fn choice(s: &Step) -> (u64, Vec<u64>, Vec<(u64, u64)>, Option<String>) {
+type Choice = (u64, Vec<u64>, Vec<(u64, u64)>, Option<String>);
+
+fn choice(s: &Step) -> Choice {
     let plan = s.plan.as_ref().expect("the search records its plan");
     (
         s.solves[0].objective.to_bits(),
