@@ -31,6 +31,23 @@ pub struct ExhaustiveSearch {
     plant: Option<PlantState>,
     /// The last executed plan and its step's time.
     previous: Option<(f64, Plan)>,
+    /// The pool indices of the last step's best leaf (the next search visits them first).
+    previous_levels: Option<Vec<usize>>,
+    totals: Totals,
+}
+
+/// The searches' work over a run, recorded with the settings.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Totals {
+    /// Intervals simulated.
+    pub intervals: usize,
+    /// Subtrees skipped by the bound.
+    pub pruned: usize,
+    /// Searches run again without pruning (a predicted step broke the bound's assumption).
+    pub reruns_unpruned: usize,
+    /// The longest predicted front-centre step of any search, over U_0 dt (the bound
+    /// assumes at most `reach_factor`).
+    pub max_step_ratio: f64,
 }
 
 impl ExhaustiveSearch {
@@ -70,6 +87,8 @@ impl ExhaustiveSearch {
             workers,
             plant: None,
             previous: None,
+            previous_levels: None,
+            totals: Totals::default(),
         })
     }
 
@@ -79,6 +98,11 @@ impl ExhaustiveSearch {
 
     pub fn model(&self) -> ModelKind {
         self.model
+    }
+
+    /// The searches' work so far.
+    pub fn totals(&self) -> Totals {
+        self.totals
     }
 
     /// The steering of the previous plan from time `t` on, if it reaches past `t`.
@@ -99,6 +123,7 @@ impl Controller for ExhaustiveSearch {
             "prediction_model": self.model.name(),
             "search": self.cfg,
             "perception": self.perception,
+            "search_totals": self.totals,
         })
     }
 
@@ -118,17 +143,39 @@ impl Controller for ExhaustiveSearch {
         let started = Instant::now();
         let safe = SafePolygon::from_scan(obs.scan, &self.perception, self.cfg.range_slack);
         let pool = self.cfg.pool();
-        let problem =
-            Problem { cfg: &self.cfg, pool, target: self.target, start: obs.state, plant: self.plant.as_ref() };
+        let problem = Problem {
+            cfg: &self.cfg,
+            pool,
+            target: self.target,
+            start: obs.state,
+            plant: self.plant.as_ref(),
+            hint: self.previous_levels.take(),
+        };
         let found = tree::search(&problem, &mut self.workers, &|x, y| safe.contains(x, y));
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
         let (best, deepest, leaves, nodes, why) = match found {
-            Ok(r) => (r.best, r.deepest, r.leaves, r.nodes, "no leaf survived".to_string()),
+            Ok(r) => {
+                let t = &mut self.totals;
+                t.intervals += r.nodes;
+                t.pruned += r.pruned;
+                t.reruns_unpruned += usize::from(r.rerun_unpruned);
+                t.max_step_ratio = t.max_step_ratio.max(r.max_step_ratio);
+                log::debug!(
+                    "t = {:.2} s: {} leaves, {} intervals, {} pruned, longest step {:.5} U_0 dt",
+                    obs.t,
+                    r.leaves,
+                    r.nodes,
+                    r.pruned,
+                    r.max_step_ratio
+                );
+                (r.best, r.deepest, r.leaves, r.nodes, "no leaf survived".to_string())
+            }
             Err(e) => {
                 log::warn!("t = {:.2} s: the search failed: {e:#}", obs.t);
                 (None, None, 0, 0, format!("the search failed: {e}"))
             }
         };
+        self.previous_levels = best.as_ref().map(|b| b.levels.clone());
         let (status, objective) = match &best {
             Some(b) => (SolveStatus::Solved(Status::Converged), b.cost),
             None => (SolveStatus::NotSolved(why.clone()), f64::NAN),
