@@ -42,8 +42,8 @@ pub struct Study {
     pub solve_budget: Option<f64>,
     /// Wall-time budget per run [s].
     pub run_budget: f64,
-    /// The prediction margin on F_z,threshold [N], if not the controller's default (500 N;
-    /// 0 is the thesis's constraint).
+    /// The prediction margin on F_z,threshold [N], if not the robust controller's default
+    /// (0, the thesis's constraint).
     #[serde(default)]
     pub fz_margin: Option<f64>,
 }

@@ -62,8 +62,8 @@ pub struct RobustnessArgs {
     /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
     #[arg(long)]
     pub solve_budget: Option<f64>,
-    /// Prediction margin [N] on F_z,threshold in the OCPs' rear-load constraint; 0 is the
-    /// thesis's constraint [default: the controller's, 500].
+    /// Prediction margin [N] on F_z,threshold in the OCPs' rear-load constraint [default: the
+    /// robust controller's, 0: the thesis's constraint].
     #[arg(long)]
     pub fz_margin: Option<f64>,
     /// The plant FMU.

@@ -126,7 +126,7 @@ pub struct RunArgs {
     pub fz_threshold: Option<f64>,
     /// Variable speed: prediction margin [N] added to F_z,threshold in the OCP's rear-load
     /// constraint, for the plant's loads falling below the 3-DoF prediction; 0 is the thesis
-    /// [default: 500].
+    /// [default: 500; the robust controller: 0].
     #[arg(long)]
     pub fz_margin: Option<f64>,
     /// Start every OCP from the previous step's plan shifted by the time since then and mapped
@@ -372,7 +372,14 @@ pub(crate) fn robust_controller(
     cfg: &closed_loop::RunConfig,
     limits: &Limits,
 ) -> Result<crate::mpc::Nlmpc<crate::mpc::robust::Robust>> {
-    let base = variable_speed_config(args, cfg, limits)?;
+    let mut base = variable_speed_config(args, cfg, limits)?;
+    // The worst-case sets take the place of the Ch. 6 prediction margin: the robust
+    // formulations plan to F_z,threshold itself, the thesis's (7.16)-(7.17), unless asked
+    // (docs/results/robustness.md: with the 500 N margin MPC4 failed 2 of the 50 LHD plants,
+    // without it none).
+    if args.fz_margin.is_none() {
+        base.ocp.fz_margin = 0.0;
+    }
     let mut rs = crate::mpc::robust::RobustSettings::thesis(args.formulation);
     if let Some(s) = args.traj_set {
         rs.traj_set = s;
