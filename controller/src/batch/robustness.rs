@@ -206,11 +206,14 @@ fn thesis_failures(plants: &Plants, kind: RobustKind) -> Option<usize> {
     }
 }
 
-/// The study's tables as markdown, CSV and JSON.
+/// The study's tables as markdown, CSV and JSON (from the records' results alone, so a merge
+/// of shards writes the same bytes as one unsharded study), and the solve statistics, which
+/// hold wall times (`timing.md`).
 pub struct Tables {
     pub md: String,
     pub csv: String,
     pub summary: serde_json::Value,
+    pub timing: String,
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
@@ -227,7 +230,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// The tables from the records: issues and failures per formulation (Tables 7.6 / 7.8), the
 /// task-completion metrics over the plants every formulation but MPC2 clears (Table 7.7),
-/// the per-formulation solve statistics, and every failed run with its issues.
+/// every failed run with its issues; and the per-formulation solve statistics.
 pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let runs: Vec<(&Record, Option<RobustRun>)> =
         records.iter().map(|r| (r, serde_json::from_value::<RobustRun>(r.data.clone()).ok())).collect();
@@ -343,28 +346,6 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
         md.push('\n');
         let _ = writeln!(md, "Thesis (38 plants): time 27.1 / 27.7 / 30.2 / 30.2 s, speed 20.8 / 20.1 / 18.6 / 18.6 m/s, acceleration effort 11.3 / 12.8 / 16.7 / 16.8, steering effort 29.4 / 27.1 / 29.0 / 29.3 for MPC0 / MPC1 / MPC3 / MPC4.\n");
     }
-    let _ = writeln!(md, "## Solve statistics per formulation\n");
-    let _ = writeln!(md, "| | runs | OCPs | median solve [ms] | largest solve [ms] | solve time per run [s] | fall-back steps | MPC steps |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
-    for &k in &study.formulations {
-        let r = of(k);
-        let mut med: Vec<f64> = r.iter().map(|d| d.median_solve_ms).collect();
-        let max = r.iter().map(|d| d.max_solve_ms).fold(0.0, f64::max);
-        let per_run = mean(&r.iter().map(|d| d.total_solve_ms * 1e-3).collect::<Vec<_>>()).unwrap_or(f64::NAN);
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {:.1} | {:.0} | {:.1} | {} | {} |",
-            k.name().to_uppercase(),
-            r.len(),
-            r.iter().map(|d| d.ocp_count).sum::<usize>(),
-            median(&mut med),
-            max,
-            per_run,
-            r.iter().map(|d| d.failsafe_count).sum::<usize>(),
-            r.iter().map(|d| d.mpc_steps).sum::<usize>()
-        );
-    }
-    md.push('\n');
     let _ = writeln!(md, "## Failed runs\n");
     let _ = writeln!(md, "| run | outcome | issues | min tire load [N] | min clearance [m] | heading error [deg] |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");
@@ -390,6 +371,28 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             _ => {}
         }
     }
+    let mut timing =
+        String::from("# Solve statistics per formulation (wall times: they differ between runs and machines)\n\n");
+    let _ = writeln!(timing, "| | runs | OCPs | median solve [ms] | largest solve [ms] | solve time per run [s] | fall-back steps | MPC steps |");
+    let _ = writeln!(timing, "|---|---|---|---|---|---|---|---|");
+    for &k in &study.formulations {
+        let r = of(k);
+        let mut med: Vec<f64> = r.iter().map(|d| d.median_solve_ms).collect();
+        let max = r.iter().map(|d| d.max_solve_ms).fold(0.0, f64::max);
+        let per_run = mean(&r.iter().map(|d| d.total_solve_ms * 1e-3).collect::<Vec<_>>()).unwrap_or(f64::NAN);
+        let _ = writeln!(
+            timing,
+            "| {} | {} | {} | {:.1} | {:.0} | {:.1} | {} | {} |",
+            k.name().to_uppercase(),
+            r.len(),
+            r.iter().map(|d| d.ocp_count).sum::<usize>(),
+            median(&mut med),
+            max,
+            per_run,
+            r.iter().map(|d| d.failsafe_count).sum::<usize>(),
+            r.iter().map(|d| d.mpc_steps).sum::<usize>()
+        );
+    }
     let summary = serde_json::json!({
         "study": NAME,
         "scenario": study.scenario,
@@ -409,5 +412,5 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
         })).collect::<Vec<_>>(),
         "table_7_7_plants": clean_plants,
     });
-    Tables { md, csv, summary }
+    Tables { md, csv, summary, timing }
 }

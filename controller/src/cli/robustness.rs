@@ -157,7 +157,7 @@ pub fn run(args: RobustnessArgs, quiet: bool) -> Result<u8> {
     let records: Vec<batch::Record> = batch::collect(std::slice::from_ref(&out))?.into_iter().map(|r| r.0).collect();
     let t = robustness::tables(&study, &records);
     write_tables(&out, &t)?;
-    writeln!(stdout, "{}", t.md)?;
+    writeln!(stdout, "{}\n{}", t.md, t.timing)?;
     writeln!(stdout, "results: {}", out.display())?;
     Ok(0)
 }
@@ -168,6 +168,7 @@ pub fn write_tables(out: &Path, t: &robustness::Tables) -> Result<()> {
         ("table.md", t.md.clone().into_bytes()),
         ("table.csv", t.csv.clone().into_bytes()),
         ("summary.json", serde_json::to_vec_pretty(&t.summary)?),
+        ("timing.md", t.timing.clone().into_bytes()),
     ] {
         let tmp = out.join(format!("{}{name}", batch::TMP_PREFIX));
         std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
