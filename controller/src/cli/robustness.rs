@@ -145,13 +145,7 @@ pub fn run(args: RobustnessArgs, quiet: bool) -> Result<u8> {
     let fmu = Fmu::open(&args.fmu).with_context(|| super::fmu::open_plant_context(&args.fmu))?;
     let report = batch::run(&out, &study.runs()?, &opts, |spec, ctx| robust_run(&study, &fmu, spec, ctx))?;
     let mut stdout = std::io::stdout().lock();
-    writeln!(
-        stdout,
-        "{} run(s) of shard {} in {:.0} s ({} done before, {} unfinished removed)",
-        report.executed, opts.shard, report.wall_time, report.resumed, report.stale_removed
-    )?;
-    if !opts.shard.is_whole() {
-        writeln!(stdout, "results: {} (shard {}; `agv study merge` writes the tables)", out.display(), opts.shard)?;
+    if !super::study::print_batch_report(&mut stdout, &report, &opts, &out)? {
         return Ok(0);
     }
     let records: Vec<batch::Record> = batch::collect(std::slice::from_ref(&out))?.into_iter().map(|r| r.0).collect();
@@ -164,17 +158,15 @@ pub fn run(args: RobustnessArgs, quiet: bool) -> Result<u8> {
 
 /// Write a study's table files into `out` (each atomically).
 pub fn write_tables(out: &Path, t: &robustness::Tables) -> Result<()> {
-    for (name, bytes) in [
-        ("table.md", t.md.clone().into_bytes()),
-        ("table.csv", t.csv.clone().into_bytes()),
-        ("summary.json", serde_json::to_vec_pretty(&t.summary)?),
-        ("timing.md", t.timing.clone().into_bytes()),
-    ] {
-        let tmp = out.join(format!("{}{name}", batch::TMP_PREFIX));
-        std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, out.join(name)).with_context(|| format!("cannot write {}", out.join(name).display()))?;
-    }
-    Ok(())
+    super::study::write_atomic(
+        out,
+        &[
+            ("table.md", t.md.clone().into_bytes()),
+            ("table.csv", t.csv.clone().into_bytes()),
+            ("summary.json", serde_json::to_vec_pretty(&t.summary)?),
+            ("timing.md", t.timing.clone().into_bytes()),
+        ],
+    )
 }
 
 /// The issues of Sec. 7.2 from a run's summary, each judged on its own: the hard ones end
@@ -299,11 +291,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, manifest: &serde_json::Value)
     let records: Vec<batch::Record> = found.iter().map(|r| r.0.clone()).collect();
     let t = robustness::tables(&study, &records);
     write_tables(&out, &t)?;
-    let mut loc = String::from("run,directory\n");
-    for (r, p) in &found {
-        loc.push_str(&format!("{},{}\n", r.id, p.display()));
-    }
-    std::fs::write(out.join("locations.csv"), loc).with_context(|| format!("cannot write {}", out.display()))?;
+    super::study::write_locations(&out, &found)?;
     let total = study.runs()?.len();
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "{}", t.md)?;

@@ -224,18 +224,55 @@ pub fn run(args: StudyArgs, quiet: bool) -> Result<u8> {
     }
 }
 
-/// Write the three table files of a study into `out` (each atomically).
-fn write_tables(out: &Path, t: &random_fields::Tables) -> Result<()> {
-    for (name, bytes) in [
-        ("table.md", t.md.clone().into_bytes()),
-        ("table.csv", t.csv.clone().into_bytes()),
-        ("summary.json", serde_json::to_vec_pretty(&t.summary)?),
-    ] {
+/// Write `files` (name, bytes) into `out`, each atomically: a temporary name, then a rename.
+pub(crate) fn write_atomic(out: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
+    for (name, bytes) in files {
         let tmp = out.join(format!("{}{name}", batch::TMP_PREFIX));
         write(&tmp, bytes)?;
         std::fs::rename(&tmp, out.join(name)).with_context(|| format!("cannot write {}", out.join(name).display()))?;
     }
     Ok(())
+}
+
+/// Write the three table files of a study into `out`.
+fn write_tables(out: &Path, t: &random_fields::Tables) -> Result<()> {
+    write_atomic(
+        out,
+        &[
+            ("table.md", t.md.clone().into_bytes()),
+            ("table.csv", t.csv.clone().into_bytes()),
+            ("summary.json", serde_json::to_vec_pretty(&t.summary)?),
+        ],
+    )
+}
+
+/// Print what a batch did; `false` for a shard, which writes no tables (`agv study merge` does).
+pub(crate) fn print_batch_report(
+    stdout: &mut impl Write,
+    report: &batch::Report,
+    opts: &Options,
+    out: &Path,
+) -> Result<bool> {
+    writeln!(
+        stdout,
+        "{} run(s) of shard {} in {:.0} s ({} done before, {} unfinished removed)",
+        report.executed, opts.shard, report.wall_time, report.resumed, report.stale_removed
+    )?;
+    if !opts.shard.is_whole() {
+        writeln!(stdout, "results: {} (shard {}; `agv study merge` writes the tables)", out.display(), opts.shard)?;
+        return Ok(false);
+    }
+    Ok(true)
+}
+
+/// `locations.csv` of a merge: where each run is (the tables name runs by id only, so they
+/// match an unsharded study).
+pub(crate) fn write_locations(out: &Path, found: &[(batch::Record, PathBuf)]) -> Result<()> {
+    let mut loc = String::from("run,directory\n");
+    for (r, p) in found {
+        loc.push_str(&format!("{},{}\n", r.id, p.display()));
+    }
+    write(&out.join("locations.csv"), loc)
 }
 
 fn random_fields_study(args: RandomFieldsArgs, quiet: bool) -> Result<u8> {
@@ -272,13 +309,7 @@ fn random_fields_study(args: RandomFieldsArgs, quiet: bool) -> Result<u8> {
     let limits = Limits::default_hmmwv();
     let report = batch::run(&out, &study.runs(), &opts, |spec, ctx| field_run(&study, &fmu, &limits, spec, ctx))?;
     let mut stdout = std::io::stdout().lock();
-    writeln!(
-        stdout,
-        "{} run(s) of shard {} in {:.0} s ({} done before, {} unfinished removed)",
-        report.executed, opts.shard, report.wall_time, report.resumed, report.stale_removed
-    )?;
-    if !opts.shard.is_whole() {
-        writeln!(stdout, "results: {} (shard {}; `agv study merge` writes the tables)", out.display(), opts.shard)?;
+    if !print_batch_report(&mut stdout, &report, &opts, &out)? {
         return Ok(0);
     }
     // The tables from the records on disk, as `agv study merge` reads them.
@@ -411,12 +442,7 @@ fn merge(args: MergeArgs) -> Result<u8> {
     let records: Vec<batch::Record> = found.iter().map(|r| r.0.clone()).collect();
     let t = random_fields::tables(&study, &records);
     write_tables(&out, &t)?;
-    // Where each run is (the tables name runs by id only, so they match an unsharded study).
-    let mut loc = String::from("run,directory\n");
-    for (r, p) in &found {
-        loc.push_str(&format!("{},{}\n", r.id, p.display()));
-    }
-    write(&out.join("locations.csv"), loc)?;
+    write_locations(&out, &found)?;
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "{}", t.md)?;
     writeln!(

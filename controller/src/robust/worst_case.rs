@@ -526,13 +526,13 @@ mod tests {
         assert!(less.contains(&(thesis_corner("S4") & !1)), "S4 with M_s low: {less:?}");
     }
 
-    /// Algorithm 1 on the 3021 manoeuvres of Table 7.2 (about 5 min on two cores; `agv study
-    /// worst-case` runs the same).
+    /// Algorithm 1 on every 10th of the 3021 manoeuvres of Table 7.2, a CI-sized share (`agv
+    /// study worst-case` runs all of them, about 5 min on two cores, with the same result:
+    /// docs/results/robustness-worst-case.md).
     #[test]
-    #[ignore]
     fn algorithm_1_on_table_7_2_finds_the_thesiss_s1_and_s2() {
         let base = VehicleParams::default();
-        let ms = manoeuvres::table_7_2();
+        let ms: Vec<_> = manoeuvres::table_7_2().into_iter().step_by(10).collect();
         let eval = ModelEval { base: &base, manoeuvres: &ms };
         let s = SearchSettings::default();
         for (kind, name) in [(MetricKind::Traj, "S1"), (MetricKind::Load, "S2")] {
