@@ -4,7 +4,8 @@
 //! and the rear wheel loads >= F_z,threshold (6.27) as path constraints, the initial U, a_x
 //! and delta_f from the previous plan (6.30), U(T_p) <= U_threshold (6.31), the end of the
 //! plan within [R_LIDAR - R_sigma, R_LIDAR] of its start while the target is out of range
-//! (6.32) or the target's box (5.21) once it is in range and in view, a free horizon T_p
+//! (6.32; with the terminal region's depth for R_LIDAR where obstacles hide the range arc,
+//! [`VariableSpeed::view_depth`]) or the target's box (5.21) once it is in range and in view, a free horizon T_p
 //! (6.10), every opening a terminal region (Sec. 4.5), and the cost (6.33)-(6.34).
 //!
 //! The commands are the plan's steering angle and its speed U(t) as the reference speed of
@@ -304,6 +305,25 @@ impl VariableSpeed {
         [st.x, st.y, st.psi, u, st.v, st.r, delta.clamp(-s.delta_max, s.delta_max), ax]
     }
 
+    /// R_LIDAR of the range condition (6.32) for a sequence: the range itself when the
+    /// terminal region's openings reach R_LIDAR - R_sigma from the start (the thesis's
+    /// fields), else the farthest point of its openings (its farthest vertex without one).
+    /// Where obstacles hide everything beyond R_LIDAR - R_sigma no plan can meet the printed
+    /// (6.32); the end must then lie within R_sigma of the deepest way on that is seen.
+    fn view_depth(&self, st: &crate::control::VehicleState, seq: &[&Region]) -> f64 {
+        let Some(last) = seq.last() else { return self.r_lidar };
+        let dist = |p: &crate::perception::P2| (p.x - st.x).hypot(p.y - st.y);
+        let opening = |k: EdgeKind| matches!(k, EdgeKind::Opening | EdgeKind::HypotheticalOpening);
+        let openings = last.halfplanes.iter().filter(|h| opening(h.edge));
+        let far = openings.flat_map(|h| [dist(&h.start), dist(&h.end)]).fold(0.0, f64::max);
+        let far = if far > 0.0 { far } else { last.vertices.iter().map(dist).fold(0.0, f64::max) };
+        if far >= self.r_lidar - self.settings.r_sigma {
+            self.r_lidar
+        } else {
+            far
+        }
+    }
+
     /// Way points of the guess through the sequence: the centroids of the regions after the
     /// start region, and the end: the target (box) or the middle of the terminal region's
     /// widest opening, which lies near the range arc (6.32).
@@ -390,9 +410,14 @@ impl Formulation for VariableSpeed {
         let fz_plan = s.fz_plan();
         model.fz_threshold = fz_plan;
         (model.fz_a, model.fz_b) = (fz_plan + 3.0 * s.fz_off, s.fz_off); // (6.34)
-        model.u_threshold = s.u_threshold;
+                                                                         // (6.31) with a shallow view: the same braking distance per metre seen as U_threshold
+                                                                         // at R_LIDAR - R_sigma, so U scales with the square root of the depth.
+        let depth = self.view_depth(st, seq);
+        let seen = ((depth - s.r_sigma) / (self.r_lidar - s.r_sigma)).clamp(0.0, 1.0);
+        let u_end = if variant.in_box { s.u_threshold } else { (s.u_threshold * seen.sqrt()).max(s.u_min) };
+        model.u_threshold = u_end;
         model.w_heading_box = s.w_heading_box;
-        model.lidar_range = (!variant.in_box).then_some((self.r_lidar, s.r_sigma));
+        model.lidar_range = (!variant.in_box).then_some((depth, s.r_sigma));
         let inf = f64::INFINITY;
         let (dm, ax_lo, ax_hi) = (s.delta_max, -15.0, 15.0);
         let xl = vec![-inf, -inf, -inf, s.u_min, -inf, -inf, -dm, ax_lo];
@@ -421,7 +446,8 @@ impl Formulation for VariableSpeed {
                     .constrain_end(true),
             );
         }
-        let tmin = if variant.in_box { s.horizon_min_in_box } else { s.horizon_min };
+        // T_p,min = (R - R_sigma) / U_max scales with a shallower view depth.
+        let tmin = if variant.in_box { s.horizon_min_in_box } else { s.horizon_min * seen };
         let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(tmin, s.horizon_max);
         let way = self.way_points(seq, variant.in_box);
         let length: f64 = std::iter::once((st.x, st.y))
@@ -431,7 +457,7 @@ impl Formulation for VariableSpeed {
             .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
             .sum();
         // At the start speed, at most U_threshold (6.31) where the plan must end.
-        let u_guess = x0[3].min(s.u_threshold.max(s.u_min));
+        let u_guess = x0[3].min(u_end.max(s.u_min));
         let mut gx0 = x0;
         gx0[3] = u_guess;
         let t_guess = (length / u_guess).clamp(tmin, s.horizon_max);
@@ -470,5 +496,53 @@ impl Formulation for VariableSpeed {
         let x = plan.sample(execution).0;
         out.handover = HANDOVER.iter().map(|&i| x[i]).collect();
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::VehicleState;
+    use crate::mpc::formulation::StepContext;
+    use crate::perception::P2;
+
+    fn formulation() -> VariableSpeed {
+        let settings = Settings::thesis(100.0, 15.0, Limits::hmmwv());
+        VariableSpeed { settings, target: (0.0, 500.0, None), r_lidar: 100.0 }
+    }
+
+    /// A region ahead of the truck, 10 m wide, whose far edge at `depth` is an opening.
+    fn region(depth: f64) -> Region {
+        let v = vec![P2::new(-5.0, 0.0), P2::new(5.0, 0.0), P2::new(5.0, depth), P2::new(-5.0, depth)];
+        let k = vec![EdgeKind::Base, EdgeKind::Obstacle, EdgeKind::Opening, EdgeKind::Obstacle];
+        Region::new(0, v, k, None)
+    }
+
+    /// (6.31), (6.32) and T_p,min as printed where the terminal region reaches the range arc;
+    /// scaled to the deepest opening where obstacles hide the arc.
+    #[test]
+    fn a_shallow_view_moves_the_range_condition_to_what_is_seen() {
+        let f = formulation();
+        let s = &f.settings;
+        let st = VehicleState { psi: std::f64::consts::FRAC_PI_2, u: 15.0, ..Default::default() };
+        let ctx = StepContext { t: 0.0, state: &st, previous: None };
+        let far = region(98.0);
+        assert_eq!(f.view_depth(&st, &[&far]), 100.0);
+        let (ocp, _) = f.ocp(&ctx, &[&far], &Terminal { in_box: false });
+        assert_eq!(ocp.model.lidar_range, Some((100.0, s.r_sigma)));
+        assert_eq!(ocp.model.u_threshold, s.u_threshold);
+        assert_eq!(ocp.horizon.0, s.horizon_min);
+
+        let near = region(50.0);
+        let d = 5f64.hypot(50.0);
+        assert!((f.view_depth(&st, &[&near]) - d).abs() < 1e-12);
+        let (ocp, _) = f.ocp(&ctx, &[&near], &Terminal { in_box: false });
+        let seen = (d - s.r_sigma) / (100.0 - s.r_sigma);
+        assert_eq!(ocp.model.lidar_range, Some((d, s.r_sigma)));
+        assert!((ocp.model.u_threshold - (s.u_threshold * seen.sqrt()).max(s.u_min)).abs() < 1e-12);
+        assert!((ocp.horizon.0 - s.horizon_min * seen).abs() < 1e-12);
+        // The target's box keeps the printed end speed.
+        let (ocp, _) = f.ocp(&ctx, &[&near], &Terminal { in_box: true });
+        assert_eq!((ocp.model.lidar_range, ocp.model.u_threshold), (None, s.u_threshold));
     }
 }
