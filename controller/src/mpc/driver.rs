@@ -98,6 +98,15 @@ impl Default for DriverSettings {
     }
 }
 
+/// Brake the fall-back `plan` from speed `u` at deceleration `a` (its speed reference falls
+/// to 0 over the execution horizon and stays there); a braking plan in force keeps braking
+/// at the next fall-back, which takes the rest of it.
+fn brake(plan: &mut StepPlan, u: f64, a: f64, sample: f64) {
+    let n = plan.steering.len().max(1);
+    plan.speed = (1..=n).map(|k| (u - a * sample * k as f64).max(0.0)).collect();
+    plan.failsafe = plan.failsafe.take().map(|f| format!("{f}, braking"));
+}
+
 /// The NLP settings of the MPC's OCPs, for every formulation: the MPC tolerances (1e-4
 /// stationarity, 1e-6 feasibility), at most 100 iterations and 1 s per solve (an over-budget
 /// solve falls back to the previous plan); the SQP by default. The interior point uses
@@ -248,7 +257,13 @@ impl<F: Formulation> Nlmpc<F> {
                 None => {
                     let reason =
                         if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
-                    self.fallback(t, state, reason)
+                    let mut plan = self.fallback(t, state, reason);
+                    if !self.previous_safe(t, state, perception) {
+                        if let Some(a) = self.formulation.failsafe_deceleration(state.u) {
+                            brake(&mut plan, state.u, a, self.settings.sample);
+                        }
+                    }
+                    plan
                 }
             },
         };
@@ -260,6 +275,19 @@ impl<F: Formulation> Nlmpc<F> {
             self.warm_plans = (t, log.plans);
         }
         (plan, log.records)
+    }
+
+    /// Whether the rest of the previous plan can still be driven: it lasts the execution
+    /// horizon and its path ahead of the truck lies in the present safe region.
+    fn previous_safe(&self, t: f64, state: &VehicleState, perception: &Perception) -> bool {
+        self.previous.as_ref().is_some_and(|p| {
+            let (h0, h1) = (state.psi.cos(), state.psi.sin());
+            p.horizon - (t - p.t) >= self.settings.execution
+                && p.path
+                    .iter()
+                    .filter(|q| (q.0 - state.x) * h0 + (q.1 - state.y) * h1 > 0.0)
+                    .all(|q| perception.safe_region.contains(q.0, q.1, 0.05))
+        })
     }
 
     /// The infeasible plan to execute when no OCP solved, if any (off unless
@@ -280,15 +308,7 @@ impl<F: Formulation> Nlmpc<F> {
         if max <= 0.0 || infeasible.is_empty() {
             return None;
         }
-        let previous_safe = self.previous.as_ref().is_some_and(|p| {
-            let (h0, h1) = (state.psi.cos(), state.psi.sin());
-            p.horizon - (t - p.t) >= self.settings.execution
-                && p.path
-                    .iter()
-                    .filter(|q| (q.0 - state.x) * h0 + (q.1 - state.y) * h1 > 0.0)
-                    .all(|q| perception.safe_region.contains(q.0, q.1, 0.05))
-        });
-        if previous_safe {
+        if self.previous_safe(t, state, perception) {
             return None;
         }
         let prev_end = self.previous.as_ref().and_then(|p| p.path.last().copied());
@@ -718,5 +738,36 @@ mod tests {
         // The speed and acceleration the model does not have are the measured ones.
         assert_eq!((p.u, p.a_x), (20.0, 0.5));
         assert_eq!(mpc.predict(0.0, &st, 0.0), st);
+    }
+
+    /// The fall-back brakes where the formulation commands the speed (Ch. 6, at the plant's
+    /// full-brake a_x,min(U)), not at constant speed (Ch. 5); the braking plan keeps the rest of
+    /// the previous plan's steering and its speed reference falls to 0.
+    #[test]
+    fn the_fail_safe_brakes_only_where_the_formulation_commands_the_speed() {
+        use crate::mpc::formulation::Formulation;
+        let sc = Scenario::load("ch6-tc1").unwrap();
+        let lim = Limits::hmmwv();
+        let cs = constant_speed::Config::for_scenario(&sc, 20.0, 100.0, lim).controller(&sc, 100.0);
+        assert_eq!(cs.formulation.failsafe_deceleration(20.0), None);
+        let vs = crate::mpc::variable_speed::Config::for_scenario(&sc, 100.0, lim).controller(&sc, 100.0);
+        let a = vs.formulation.failsafe_deceleration(15.0).unwrap();
+        assert!((a + lim.a_min(15.0)).abs() < 1e-9 && a > 3.0, "{a}");
+
+        let mut plan = super::StepPlan {
+            t: 1.0,
+            path: vec![(0.0, 0.0)],
+            steering: vec![0.02; 10],
+            speed: vec![15.0; 10],
+            rear_loads: Vec::new(),
+            handover: Vec::new(),
+            horizon: 0.2,
+            failsafe: Some("no OCP solved: rest of the previous plan".into()),
+        };
+        super::brake(&mut plan, 1.0, 4.0, 0.05);
+        assert_eq!(plan.steering, vec![0.02; 10]);
+        let want: Vec<f64> = (1..=10).map(|k| (1.0 - 0.2 * k as f64).max(0.0)).collect();
+        assert_eq!(plan.speed, want);
+        assert_eq!(plan.failsafe.as_deref(), Some("no OCP solved: rest of the previous plan, braking"));
     }
 }

@@ -87,6 +87,13 @@ pub trait Formulation: Sync {
         None
     }
 
+    /// The deceleration [m/s^2, > 0] at which the fall-back brakes from speed `u` when no OCP
+    /// solves and the rest of the previous plan is no longer safe, for formulations that
+    /// command the speed; `None` (the default): the fall-back keeps the speed (Ch. 5).
+    fn failsafe_deceleration(&self, _u: f64) -> Option<f64> {
+        None
+    }
+
     /// The commands and predictions of a solved plan at the command sample `sample`, from
     /// the plan's start to its horizon, and its handover at the execution horizon `execution`.
     fn outputs(&self, plan: &Plan, sample: f64, execution: f64) -> PlanOutputs;

@@ -446,8 +446,7 @@ impl Formulation for VariableSpeed {
                     .constrain_end(true),
             );
         }
-        // T_p,min = (R - R_sigma) / U_max scales with a shallower view depth.
-        let tmin = if variant.in_box { s.horizon_min_in_box } else { s.horizon_min * seen };
+        let tmin = if variant.in_box { s.horizon_min_in_box } else { s.horizon_min };
         let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(tmin, s.horizon_max);
         let way = self.way_points(seq, variant.in_box);
         let length: f64 = std::iter::once((st.x, st.y))
@@ -474,6 +473,11 @@ impl Formulation for VariableSpeed {
             g => g,
         };
         (ocp, guess)
+    }
+
+    /// The plant's full-brake deceleration a_x,min(U) (6.18), as the plans use it.
+    fn failsafe_deceleration(&self, u: f64) -> Option<f64> {
+        Some(-self.settings.vehicle().params.ax_min(u.max(self.settings.u_min))).filter(|a| *a > 0.0)
     }
 
     /// [x, y, psi, U, V, omega_z, delta_f, a_x] (6.11).
@@ -540,7 +544,9 @@ mod tests {
         let seen = (d - s.r_sigma) / (100.0 - s.r_sigma);
         assert_eq!(ocp.model.lidar_range, Some((d, s.r_sigma)));
         assert!((ocp.model.u_threshold - (s.u_threshold * seen.sqrt()).max(s.u_min)).abs() < 1e-12);
-        assert!((ocp.horizon.0 - s.horizon_min * seen).abs() < 1e-12);
+        // T_p,min stays: a plan must last it, so a dead end nearer than U_min T_p,min is
+        // no terminal region.
+        assert_eq!(ocp.horizon.0, s.horizon_min);
         // The target's box keeps the printed end speed.
         let (ocp, _) = f.ocp(&ctx, &[&near], &Terminal { in_box: true });
         assert_eq!((ocp.model.lidar_range, ocp.model.u_threshold), (None, s.u_threshold));

@@ -388,6 +388,9 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
     sorted[k]
 }
 
+/// Below this speed [m/s] a reference of 0 holds the full brake (pedal mode).
+const STANDSTILL: f64 = 0.5;
+
 /// The speed hold of a low-level mode and what it makes of a reference speed.
 struct LowLevelLoop {
     mode: LowLevel,
@@ -411,6 +414,9 @@ impl LowLevelLoop {
             // the steering and drifted 0.3 m/s; ours overshot 0.5 m/s at 30 m/s after long
             // turns, enough to lift a wheel at delta_max.
             LowLevel::Torque => (self.hold.update_cornering(set, o.u, o.v, o.yaw_rate, dt), 0.0, 0.0),
+            // Told to stop and (nearly) stopped: hold the brake, as a driver would; the PI's
+            // small error at a crawl let the idling powertrain creep the truck on.
+            LowLevel::Pedal if set <= 0.0 && o.u < STANDSTILL => (0.0, 0.0, 1.0),
             LowLevel::Pedal => {
                 self.hold.feed_forward = ff;
                 let (throttle, brake) = SpeedHold::pedals(self.hold.update(set, o.u, dt));
@@ -619,6 +625,20 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// In pedal mode a reference of 0 holds the full brake once the truck crawls; above
+    /// the standstill speed, and for any other reference, the PI decides.
+    #[test]
+    fn a_stop_reference_holds_the_brake_at_a_crawl() {
+        let mut low = LowLevelLoop::new(LowLevel::Pedal, 15.0);
+        let crawl = PlantOutputs { u: 0.2, ..Default::default() };
+        assert_eq!(low.inputs(0.0, 0.0, &crawl, 0.01), (0.0, 0.0, 1.0));
+        let rolling = PlantOutputs { u: 1.0, ..Default::default() };
+        let (_, throttle, brake) = low.inputs(0.0, 0.0, &rolling, 0.01);
+        assert!(throttle == 0.0 && brake > 0.0 && brake < 1.0, "{throttle} {brake}");
+        let (_, throttle, _) = low.inputs(2.0, 0.0, &crawl, 0.01);
+        assert!(throttle > 0.0);
+    }
 
     /// Test case 1's field and target (soft distance 0.8 x 3 - 1.08 = 1.32 m), soft lift-off
     /// below 500 N, plus a block behind the start.
