@@ -259,7 +259,7 @@ impl<F: Formulation> Nlmpc<F> {
                         if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
                     let mut plan = self.fallback(t, state, reason);
                     if !self.previous_safe(t, state, perception) {
-                        if let Some(a) = self.formulation.failsafe_deceleration(state.u) {
+                        if let Some(a) = self.formulation.failsafe_deceleration(state) {
                             brake(&mut plan, state.u, a, self.settings.sample);
                         }
                     }
@@ -749,10 +749,21 @@ mod tests {
         let sc = Scenario::load("ch6-tc1").unwrap();
         let lim = Limits::hmmwv();
         let cs = constant_speed::Config::for_scenario(&sc, 20.0, 100.0, lim).controller(&sc, 100.0);
-        assert_eq!(cs.formulation.failsafe_deceleration(20.0), None);
+        let straight = VehicleState { u: 15.0, ..Default::default() };
+        assert_eq!(cs.formulation.failsafe_deceleration(&straight), None);
         let vs = crate::mpc::variable_speed::Config::for_scenario(&sc, 100.0, lim).controller(&sc, 100.0);
-        let a = vs.formulation.failsafe_deceleration(15.0).unwrap();
+        let a = vs.formulation.failsafe_deceleration(&straight).unwrap();
         assert!((a + lim.a_min(15.0)).abs() < 1e-9 && a > 3.0, "{a}");
+        // In a turn only as much as keeps the predicted rear loads (6.27) on the floor, and
+        // none where they are below it already (the model: about 3.9 kN on the inner rear
+        // wheel at 20 m/s and 0.07 rad, 2.6 kN with full braking).
+        let mut vs = vs;
+        let turn = VehicleState { u: 20.0, r: 20.0 * 0.07 / 3.3, delta: 0.07, ..Default::default() };
+        vs.formulation.settings.fz_margin = 2500.0; // floor 3.5 kN
+        let bounded = vs.formulation.failsafe_deceleration(&turn).unwrap();
+        assert!(bounded > 0.5 && bounded < -lim.a_min(20.0) - 0.5, "{bounded}");
+        vs.formulation.settings.fz_margin = 3000.0; // floor 4 kN
+        assert_eq!(vs.formulation.failsafe_deceleration(&turn), None);
 
         let mut plan = super::StepPlan {
             t: 1.0,

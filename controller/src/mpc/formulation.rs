@@ -87,10 +87,11 @@ pub trait Formulation: Sync {
         None
     }
 
-    /// The deceleration [m/s^2, > 0] at which the fall-back brakes from speed `u` when no OCP
-    /// solves and the rest of the previous plan is no longer safe, for formulations that
-    /// command the speed; `None` (the default): the fall-back keeps the speed (Ch. 5).
-    fn failsafe_deceleration(&self, _u: f64) -> Option<f64> {
+    /// The deceleration [m/s^2, > 0] at which the fall-back brakes from the measured `state`
+    /// when no OCP solves and the rest of the previous plan is no longer safe, for
+    /// formulations that command the speed; `None` (the default): the fall-back keeps the
+    /// speed (Ch. 5).
+    fn failsafe_deceleration(&self, _state: &VehicleState) -> Option<f64> {
         None
     }
 

@@ -475,9 +475,34 @@ impl Formulation for VariableSpeed {
         (ocp, guess)
     }
 
-    /// The plant's full-brake deceleration a_x,min(U) (6.18), as the plans use it.
-    fn failsafe_deceleration(&self, u: f64) -> Option<f64> {
-        Some(-self.settings.vehicle().params.ax_min(u.max(self.settings.u_min))).filter(|a| *a > 0.0)
+    /// Up to the plant's full-brake deceleration a_x,min(U) (6.18), as much as keeps the
+    /// predicted rear loads (6.27) at the measured lateral state above the plans' floor:
+    /// braking in a turn unloads the inner rear wheel.
+    fn failsafe_deceleration(&self, st: &crate::control::VehicleState) -> Option<f64> {
+        let s = &self.settings;
+        let v = s.vehicle();
+        let full = -v.params.ax_min(st.u.max(s.u_min));
+        let floor = s.fz_plan();
+        let rear = |a: f64| {
+            let l = v.rear_loads(&[st.x, st.y, st.psi, st.u.max(s.u_min), st.v, st.r, st.delta, -a]);
+            l.rl.min(l.rr)
+        };
+        if full <= 0.0 || rear(0.0) < floor {
+            return None;
+        }
+        if rear(full) >= floor {
+            return Some(full);
+        }
+        let (mut lo, mut hi) = (0.0, full);
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if rear(mid) >= floor {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo > 0.0).then_some(lo)
     }
 
     /// [x, y, psi, U, V, omega_z, delta_f, a_x] (6.11).
