@@ -258,10 +258,10 @@ impl<F: Formulation> Nlmpc<F> {
                     let reason =
                         if perception.graph.sequences.is_empty() { "no region sequence" } else { "no OCP solved" };
                     let mut plan = self.fallback(t, state, reason);
-                    if !self.previous_safe(t, state, perception) {
-                        if let Some(a) = self.formulation.failsafe_deceleration(state) {
-                            brake(&mut plan, state.u, a, self.settings.sample);
-                        }
+                    // Formulations that keep their speed (Ch. 5) skip the safety check.
+                    let brakes = self.formulation.failsafe_deceleration(state);
+                    if let Some(a) = brakes.filter(|_| !self.previous_safe(t, state, perception)) {
+                        brake(&mut plan, state.u, a, self.settings.sample);
                     }
                     plan
                 }

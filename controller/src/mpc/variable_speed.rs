@@ -5,8 +5,9 @@
 //! and delta_f from the previous plan (6.30), U(T_p) <= U_threshold (6.31), the end of the
 //! plan within [R_LIDAR - R_sigma, R_LIDAR] of its start while the target is out of range
 //! (6.32; with the terminal region's depth for R_LIDAR where obstacles hide the range arc,
-//! [`VariableSpeed::view_depth`]) or the target's box (5.21) once it is in range and in view, a free horizon T_p
-//! (6.10), every opening a terminal region (Sec. 4.5), and the cost (6.33)-(6.34).
+//! [`VariableSpeed::view_depth`]) or the target's box (5.21) once it is in range and in
+//! view, a free horizon T_p (6.10), every opening a terminal region (Sec. 4.5), and the cost
+//! (6.33)-(6.34).
 //!
 //! The commands are the plan's steering angle and its speed U(t) as the reference speed of
 //! the plant's PI speed controller (Fig. 6.8).
@@ -548,7 +549,8 @@ mod tests {
     }
 
     /// (6.31), (6.32) and T_p,min as printed where the terminal region reaches the range arc;
-    /// scaled to the deepest opening where obstacles hide the arc.
+    /// where obstacles hide the arc, (6.32) at the deepest opening and U_threshold scaled
+    /// with it, T_p,min as printed.
     #[test]
     fn a_shallow_view_moves_the_range_condition_to_what_is_seen() {
         let f = formulation();
