@@ -311,8 +311,10 @@ fn variable_speed_refuses_bad_settings_and_records_fail_safe_steps() {
         assert!(stderr(&o).contains(want), "{a:?}: {}", stderr(&o));
         assert!(!stderr(&o).contains("panicked"), "{a:?}: {}", stderr(&o));
     }
-    // A block 2 m ahead of the front, inside l_SM = 3 m: the start region is empty or the
-    // OCPs infeasible at first; the steps fall back and say so, and the run ends normally.
+    // A block 2 m ahead of the front, inside l_SM = 3 m: with the SQP the OCPs are infeasible
+    // at first; the steps fall back and say so, and the run ends normally. (The interior point
+    // solves the one-region OCP, whose rows the start state relaxes; the truck hits the block
+    // either way, 0.2 s ahead at 10 m/s.)
     let tight = {
         let p = dir.path().join("tight.toml");
         std::fs::write(
@@ -325,7 +327,7 @@ fn variable_speed_refuses_bad_settings_and_records_fail_safe_steps() {
     };
     let fmu = plant_fmu();
     for (name, args) in [
-        ("tight", vec!["--scenario", tight.as_str(), "--time-limit", "3"]),
+        ("tight", vec!["--scenario", tight.as_str(), "--time-limit", "3", "--nlp-solver", "sqp"]),
         ("budget", vec!["--scenario", "ch6-tc1", "--time-limit", "2", "--solve-budget", "1e-6"]),
     ] {
         let out = dir.path().join(name);

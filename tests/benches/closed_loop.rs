@@ -3,7 +3,7 @@
 //! (with the 1 s per-solve budget). Reports the real-time factor (simulated / wall time);
 //! goal >= 10. The thesis's MATLAB was 10x slower than real time.
 //!
-//! The SQP (the default) and the interior-point solver (with the MPC's adaptive barrier
+//! The SQP and the interior-point solver (the default, with the MPC's adaptive barrier
 //! update, and with the monotone one) run side by side, and both warm started from the
 //! previous step's plan (`DriverSettings::warm_start`).
 //!
@@ -22,7 +22,7 @@ fn main() {
     let fmu = Fmu::open(&path).unwrap_or_else(|e| panic!("{}: {e}; run scripts/build-fmu.sh first", path.display()));
     let runs = 3;
     let mut rtf = Vec::new();
-    // The default (SQP) on one and on all threads, and the interior-point solver on all, with
+    // The SQP on one and on all threads, and the interior-point solver (the default) on all, with
     // its two barrier updates.
     let configs = [
         (1usize, NlpSolverKind::Sqp, MuStrategy::Adaptive, false),

@@ -189,16 +189,17 @@ fn test_case_3_double_lane_change_at_15_m_per_s_is_collision_free() {
     check_run(case, false);
 }
 
-/// The interior-point NLP solver behind the same MPC (`agv run --nlp-solver ipm`): test case 1
-/// at 20 m/s succeeds, deterministically, and the summary records the solver.
+/// The interior point is the MPC's default solver; the SQP behind the same MPC (`agv run
+/// --nlp-solver sqp`): test case 1 at 20 m/s succeeds, deterministically, and the summary
+/// records the solver.
 #[test]
-fn test_case_1_at_20_m_per_s_succeeds_with_the_interior_point_solver() {
+fn test_case_1_at_20_m_per_s_succeeds_with_the_sqp_solver() {
     let mut case = config("ch5-tc1", 20.0, 100.0);
-    case.mpc.driver.nlp.solver = agv::nlp::NlpSolverKind::Ipm;
+    assert_eq!(case.mpc.driver.nlp.solver, agv::nlp::NlpSolverKind::Ipm, "the MPC's default");
+    assert_eq!(case.mpc.driver.nlp.ipm.mu_strategy, agv::nlp::MuStrategy::Adaptive, "the MPC's default");
+    case.mpc.driver.nlp.solver = agv::nlp::NlpSolverKind::Sqp;
     let res = check_run(case, true);
-    let nlp = &res.summary.controller_settings["driver"]["nlp"];
-    assert_eq!(nlp["solver"], "ipm");
-    assert_eq!(nlp["ipm"]["mu_strategy"], "adaptive", "the MPC's default");
+    assert_eq!(res.summary.controller_settings["driver"]["nlp"]["solver"], "sqp");
 }
 
 /// The interior point with the MPC's barrier update, IPOPT's adaptive one (`agv run
@@ -207,8 +208,8 @@ fn test_case_1_at_20_m_per_s_succeeds_with_the_interior_point_solver() {
 /// the summary records the update.
 #[test]
 fn test_case_2_succeeds_with_the_interior_point_and_the_adaptive_barrier() {
-    let mut case = config("ch5-tc2", 20.0, 100.0);
-    case.mpc.driver.nlp.solver = agv::nlp::NlpSolverKind::Ipm;
+    let case = config("ch5-tc2", 20.0, 100.0);
+    assert_eq!(case.mpc.driver.nlp.solver, agv::nlp::NlpSolverKind::Ipm);
     assert_eq!(case.mpc.driver.nlp.ipm.mu_strategy, agv::nlp::MuStrategy::Adaptive);
     let res = check_run(case, false);
     assert_eq!(res.summary.controller_settings["driver"]["nlp"]["ipm"]["mu_strategy"], "adaptive");

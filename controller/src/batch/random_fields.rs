@@ -7,6 +7,7 @@
 
 use super::{Record, RunSpec, Status};
 use crate::control::ControllerKind;
+use crate::nlp::NlpSolverKind;
 use crate::oracle::Verdict;
 use crate::scenario::random::FieldParams;
 use serde::{Deserialize, Serialize};
@@ -27,6 +28,18 @@ pub struct Study {
     pub run_budget: f64,
     /// Wall-time budget per OCP solve [s], if not the controller's default.
     pub solve_budget: Option<f64>,
+    /// The NLP solver of the OCPs. Studies written before it was a parameter ran the SQP
+    /// and have no key for it, so the SQP is written as no key: their manifests still match.
+    #[serde(default = "sqp", skip_serializing_if = "is_sqp")]
+    pub nlp_solver: NlpSolverKind,
+}
+
+fn sqp() -> NlpSolverKind {
+    NlpSolverKind::Sqp
+}
+
+fn is_sqp(s: &NlpSolverKind) -> bool {
+    *s == NlpSolverKind::Sqp
 }
 
 /// The manifest's `study` key.
@@ -360,6 +373,7 @@ mod tests {
             field: FieldParams::default(),
             run_budget: 60.0,
             solve_budget: None,
+            nlp_solver: NlpSolverKind::Ipm,
         };
         let records = vec![
             rec(0, Status::Done, Some("success"), Verdict::Path, Verdict::Path),
@@ -382,5 +396,28 @@ mod tests {
         slower.iter_mut().for_each(|r| r.wall_time += 100.0);
         assert_eq!(tables(&study, &slower).md, t.md);
         assert_eq!(Study::from_manifest(&study.manifest()).unwrap(), study);
+    }
+
+    #[test]
+    fn a_manifest_written_before_the_solver_was_a_parameter_is_an_sqp_study() {
+        let ipm = Study {
+            n: 3,
+            seed: 1,
+            controller: ControllerKind::ConstantSpeed,
+            speed: 15.0,
+            lidar_range: 100.0,
+            field: FieldParams::default(),
+            run_budget: 900.0,
+            solve_budget: Some(30.0),
+            nlp_solver: NlpSolverKind::Ipm,
+        };
+        let sqp = Study { nlp_solver: NlpSolverKind::Sqp, ..ipm.clone() };
+        assert_eq!(ipm.manifest()["parameters"]["nlp_solver"], "ipm");
+        // The SQP is written as no key, as the older manifests have it, so they still match.
+        let mut old = sqp.manifest();
+        assert!(old["parameters"].get("nlp_solver").is_none());
+        old["parameters"].as_object_mut().unwrap().remove("nlp_solver");
+        assert_eq!(Study::from_manifest(&old).unwrap(), sqp);
+        assert_ne!(ipm.manifest(), sqp.manifest());
     }
 }

@@ -87,8 +87,9 @@ pub struct RunArgs {
     /// load transfer (2.47)-(2.48) (the Ch. 3 variant).
     #[arg(long)]
     pub constant_axle_loads: bool,
-    /// NLP solver of the OCPs.
-    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Sqp)]
+    /// NLP solver of the OCPs (the interior point: docs/results/realtime.md, "The default
+    /// solver").
+    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Ipm)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// Barrier update of the interior point (with --nlp-solver ipm or ipm-sqp): adaptive
     /// (IPOPT's free/monotone modes with Mehrotra's probing; the MPC's default) or monotone

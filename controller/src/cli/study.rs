@@ -19,7 +19,7 @@ use crate::search::ModelKind;
 use crate::sim::closed_loop;
 use crate::sim::results;
 use anyhow::{Context, Result};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -149,6 +149,10 @@ pub struct RandomFieldsArgs {
     /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
     #[arg(long)]
     pub solve_budget: Option<f64>,
+    /// NLP solver of the OCPs [default: `agv run`'s]. Part of the study's manifest: a study
+    /// resumes only with the solver it started with.
+    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Ipm)]
+    pub nlp_solver: crate::nlp::NlpSolverKind,
     /// The plant FMU.
     #[arg(long, default_value = "target/fmu/agv_plant.fmu")]
     pub fmu: PathBuf,
@@ -299,6 +303,7 @@ fn random_fields_study(args: RandomFieldsArgs, quiet: bool) -> Result<u8> {
         field,
         run_budget: args.batch.run_budget,
         solve_budget: args.solve_budget,
+        nlp_solver: args.nlp_solver,
     };
     let opts = args.batch.options("random fields", quiet)?;
     let out = args.out.clone().unwrap_or_else(|| {
@@ -341,6 +346,8 @@ fn field_run(
     if let Some(b) = study.solve_budget {
         argv.extend(["--solve-budget".into(), b.to_string()]);
     }
+    let solver = study.nlp_solver.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default();
+    argv.extend(["--nlp-solver".into(), solver]);
     let args = RunArgsParser::try_parse_from(&argv).context("the run's settings")?.run;
     let mut cfg = closed_loop::RunConfig::new(sc.clone(), Some(study.speed), Some(study.lidar_range), limits);
     cfg.low_level = sc.low_level.unwrap_or_default();

@@ -109,14 +109,16 @@ fn brake(plan: &mut StepPlan, u: f64, a: f64, sample: f64) {
 
 /// The NLP settings of the MPC's OCPs, for every formulation: the MPC tolerances (1e-4
 /// stationarity, 1e-6 feasibility), at most 100 iterations and 1 s per solve (an over-budget
-/// solve falls back to the previous plan); the SQP by default. The interior point uses
-/// IPOPT's adaptive barrier update (every OCP starts cold from its guess): over LIDAR seeds
-/// 1-5 of the Ch. 5 cases it gave 63 of the 65 thesis outcomes against the monotone update's
-/// 60 (docs/results/ch5-results.md).
+/// solve falls back to the previous plan). The interior point by default: on LIDAR seeds 1-5
+/// of the Ch. 5 and Ch. 6 cases it keeps more thesis outcomes than the SQP and runs 3-7x
+/// faster (docs/results/realtime.md, "The default solver"); the SQP stays selectable. The
+/// interior point uses IPOPT's adaptive barrier update (every OCP starts cold from its
+/// guess): over LIDAR seeds 1-5 of the Ch. 5 cases it gave 63 of the 65 thesis outcomes
+/// against the monotone update's 60 (docs/results/ch5-results.md).
 pub fn mpc_nlp_settings() -> NlpSettings {
     use crate::nlp::{IpmSettings, MuStrategy, NlpSolverKind, SqpSettings};
     NlpSettings {
-        solver: NlpSolverKind::Sqp,
+        solver: NlpSolverKind::Ipm,
         sqp: SqpSettings { time_limit: 1.0, max_iter: 100, ..SqpSettings::mpc() },
         ipm: IpmSettings {
             time_limit: 1.0,
