@@ -410,3 +410,34 @@ fn a_symmetric_block_straight_ahead_is_avoided() {
         assert_eq!(res.summary.outcome, Outcome::Success, "seed {seed}: {:?}", res.summary);
     }
 }
+
+/// A pocket a hypothetical opening leads into (`DriverSettings::seen_openings_first`): a wall
+/// of two blocks 50 m ahead with a 6 m gap, which l_SM = 3 m closes, and a block to the
+/// right whose laser shadow is the only hypothetical opening in reach. Keeping to it (the
+/// thesis's rule, Fig. 5.11) drives the truck behind the block against the wall; the
+/// constant-speed controller's default plans to the opening it sees through the gap with the
+/// first fall-back margin, 2 m, and passes the gap keeping more than the soft distance.
+#[test]
+fn an_opening_seen_through_a_gap_comes_before_a_hypothetical_pocket() {
+    let text = "name = \"seen-gap\"\ncontroller = \"constant-speed\"\n\
+        [start]\nx = 0.0\ny = 0.0\npsi_deg = 90.0\nspeed = 15.0\n[target]\nx = 0.0\ny = 200.0\n\
+        [lidar]\nrange = 100.0\nnoise = 0.0\n[params]\nsafety_margin = 3.0\n\
+        [[obstacles]]\nrect = [-20.0, 50.0, -3.0, 56.0]\n[[obstacles]]\nrect = [3.0, 50.0, 20.0, 56.0]\n\
+        [[obstacles]]\nrect = [-21.0, -10.0, -20.0, 150.0]\n[[obstacles]]\nrect = [20.0, -10.0, 21.0, 150.0]\n\
+        [[obstacles]]\nrect = [8.0, 30.0, 12.0, 34.0]\n";
+    let limits = Limits::default_hmmwv();
+    let sc = Scenario::from_toml(text, "seen-gap").unwrap();
+    let cfg = RunConfig::new(sc, Some(15.0), Some(100.0), &limits);
+    let mut mpc = constant_speed::Config::for_scenario(&cfg.scenario, 15.0, 100.0, &limits);
+    mpc.driver.nlp.ipm.time_limit = f64::INFINITY;
+    assert!(mpc.driver.seen_openings_first, "the constant-speed default");
+    let fmu = plant_fmu();
+    let seen = run(&fmu, &Case { cfg: cfg.clone(), mpc: mpc.clone() });
+    assert_eq!(seen.summary.outcome, Outcome::Success, "{:?}", seen.summary);
+    let first = seen.plans[0].failsafe.as_deref().unwrap_or_default();
+    assert!(first.contains("only hypothetical ones: plan with l_SM = 2.00 m"), "{first}");
+    mpc.driver.seen_openings_first = false;
+    let pocket = run(&fmu, &Case { cfg, mpc });
+    assert_eq!(pocket.summary.outcome, Outcome::Collision, "{:?}", pocket.summary);
+    assert!(pocket.plans[0].failsafe.is_none(), "the hypothetical opening solves with l_SM");
+}

@@ -68,6 +68,12 @@ pub struct RunArgs {
     /// scenario's l_SM; "" turns the fall-back off [default: 2.0,1.4,1.2].
     #[arg(long, value_name = "M1,M2,...")]
     pub fallback_margins: Option<String>,
+    /// Where the scenario's l_SM leaves only hypothetical openings but the scan shows an
+    /// opening, plan to it first with the largest fall-back margin that opens it (on), or
+    /// keep to the hypothetical openings (off) [default: on for the constant-speed
+    /// controller, off for the variable-speed ones, which brake where no plan is safe].
+    #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
+    pub seen_openings_first: Option<bool>,
     /// Half-width of the terminal box (5.21) the OCPs plan into [m], inside the acceptance
     /// box sigma = 5 m [default: 2.5].
     #[arg(long)]
@@ -485,6 +491,9 @@ fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()
     }
     if let Some(m) = &args.fallback_margins {
         d.reduced_margins = parse_margins(m)?;
+    }
+    if let Some(v) = args.seen_openings_first {
+        d.seen_openings_first = v;
     }
     d.dump_ocp = args.dump_ocp.clone();
     if let Some(w) = args.warm_start {

@@ -132,12 +132,14 @@ impl Default for Config {
 
 impl Config {
     /// Table 5.1/5.2 settings at speed `u0` with LIDAR range `r_lidar`, the steering limit
-    /// from `limits`; the driver's NLP settings are [`super::driver::mpc_nlp_settings`].
+    /// from `limits`; the driver's NLP settings are [`super::driver::mpc_nlp_settings`]. Seen
+    /// openings come before hypothetical ones ([`DriverSettings::seen_openings_first`]): a
+    /// truck that keeps its speed cannot leave a pocket a hypothetical opening led it into.
     pub fn thesis(u0: f64, r_lidar: f64, limits: &Limits) -> Self {
         let nlp = super::driver::mpc_nlp_settings();
         let mut c = Self {
             ocp: Settings::thesis(u0, r_lidar, limits),
-            driver: DriverSettings { nlp, ..DriverSettings::default() },
+            driver: DriverSettings { nlp, seen_openings_first: true, ..DriverSettings::default() },
         };
         c.set_horizon_max(r_lidar / u0);
         c

@@ -10,6 +10,7 @@ use crate::nlp::{KktCache, Nlp, NlpSettings, Status, WarmStart};
 use crate::ocp::{Plan, Transcription};
 use crate::perception::{
     perceive_scan_for_planning, PartitionKind, Perception, PerceptionParams, Pose, RegionGraph, SafeRegion, Scan,
+    TerminalBasis,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -56,6 +57,16 @@ pub struct DriverSettings {
     /// test case 3 (l_SM = 1.6 m) over LIDAR seeds 1-6: 6 of 6 collision free with
     /// [1.4, 1.2], 5 of 6 with [1.5] (one soft collision).
     pub reduced_margins: Vec<f64>,
+    /// When the margin polygon with l_SM has no opening (its terminal regions come from
+    /// hypothetical openings, Fig. 5.11) but the scan does, plan first with the largest of
+    /// `reduced_margins` that opens a seen opening, and fall back to the hypothetical openings
+    /// with l_SM only if no such OCP solves. A hypothetical opening is a guess about what the
+    /// obstacles hide; at constant speed a wrong guess is a pocket the truck cannot leave, and
+    /// in the random fields that was how most collisions began (docs/results/random-fields.md).
+    /// Such a step counts as a reduced-margin step and says why. Default off here; on in the
+    /// constant-speed controller ([`super::constant_speed::Config::thesis`]).
+    #[serde(default)]
+    pub seen_openings_first: bool,
     /// Write every OCP solved as JSON into this directory (state, regions, guess, result,
     /// status and residuals), for debugging a run (`agv run --dump-ocp DIR`).
     pub dump_ocp: Option<PathBuf>,
@@ -90,6 +101,7 @@ impl Default for DriverSettings {
             aggregation: Aggregation::LowestCost,
             least_violation_max: 0.0,
             reduced_margins: vec![2.0, 1.4, 1.2],
+            seen_openings_first: false,
             dump_ocp: None,
             warm_start: false,
             warm_retry_infeasible: false,
@@ -195,8 +207,14 @@ impl<F: Formulation> Nlmpc<F> {
     /// and the records of every OCP solved.
     pub fn plan(&mut self, t: f64, state: &VehicleState, perception: &Perception) -> (StepPlan, Vec<SolveRecord>) {
         let mut log = StepLog::default();
-        let (mut best, mut least) =
-            self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut log);
+        let mut reduced = None;
+        let (mut best, mut least) = match self.seen_opening(t, state, perception, &mut log) {
+            Some((b, m)) => {
+                reduced = Some((m, "no opening with l_SM = {lsm} m, only hypothetical ones"));
+                (Some(b), Vec::new())
+            }
+            None => self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut log),
+        };
         if best.is_none() {
             // Fail-safe partition: the polar one (Sec. 4.4).
             let (sr, g) = perception.repartition(PartitionKind::Polar);
@@ -204,7 +222,6 @@ impl<F: Formulation> Nlmpc<F> {
             best = b2;
             least.extend(l2);
         }
-        let mut reduced = None;
         if best.is_none() {
             for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
                 let thin = perception.with_margin(m);
@@ -215,7 +232,7 @@ impl<F: Formulation> Nlmpc<F> {
                 }
                 if b.is_some() {
                     best = b;
-                    reduced = Some(m);
+                    reduced = Some((m, "every OCP infeasible with l_SM = {lsm} m"));
                     break;
                 }
             }
@@ -230,11 +247,9 @@ impl<F: Formulation> Nlmpc<F> {
                 rear_loads: s.outputs.rear_loads,
                 handover: s.outputs.handover,
                 horizon: s.horizon,
-                failsafe: reduced.map(|m| {
-                    format!(
-                        "every OCP infeasible with l_SM = {:.2} m: plan with l_SM = {m:.2} m",
-                        perception.safety_margin
-                    )
+                failsafe: reduced.map(|(m, why)| {
+                    let lsm = format!("{:.2}", perception.safety_margin);
+                    format!("{}: plan with l_SM = {m:.2} m", why.replace("{lsm}", &lsm))
                 }),
             },
             None => match self.least_violation(t, state, perception, least) {
@@ -277,6 +292,38 @@ impl<F: Formulation> Nlmpc<F> {
             self.warm_plans = (t, log.plans);
         }
         (plan, log.records)
+    }
+
+    /// With [`DriverSettings::seen_openings_first`], where the full margin leaves only
+    /// hypothetical openings but a reduced margin opens one the scan sees: the best plan over
+    /// the sequences of the largest such margin (either partition), and that margin.
+    fn seen_opening(
+        &self,
+        t: f64,
+        state: &VehicleState,
+        perception: &Perception,
+        log: &mut StepLog,
+    ) -> Option<(Solved, f64)> {
+        if !self.settings.seen_openings_first || perception.graph.basis != TerminalBasis::HypotheticalOpenings {
+            return None;
+        }
+        for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
+            let thin = perception.with_margin(m);
+            if thin.graph.basis != TerminalBasis::Openings {
+                continue;
+            }
+            let (mut b, _) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, log);
+            if b.is_none() {
+                let (sr, g) = thin.repartition(PartitionKind::Polar);
+                if g.basis == TerminalBasis::Openings {
+                    b = self.solve_sequences(t, state, &sr, &g, log).0;
+                }
+            }
+            if let Some(b) = b {
+                return Some((b, m));
+            }
+        }
+        None
     }
 
     /// Whether the rest of the previous plan can still be driven: it lasts the execution
