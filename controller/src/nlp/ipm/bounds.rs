@@ -35,6 +35,10 @@ impl Side {
         let has_hi = hi.iter().zip(active).map(|(v, &a)| a && v.is_finite()).collect();
         Self { lo, hi, has_lo, has_hi }
     }
+    /// Whether some quantity's bounds cross (lower above upper): no value satisfies them.
+    pub fn crossed(&self) -> bool {
+        self.lo.iter().zip(&self.hi).any(|(l, h)| l > h)
+    }
     /// Move v strictly inside its bounds (IPOPT's bound_push / bound_frac, Sec. 3.6).
     pub fn push_inside(&self, j: usize, v: f64, push: f64) -> f64 {
         let (l, h) = (self.lo[j], self.hi[j]);
@@ -43,7 +47,8 @@ impl Side {
         if hl && hh {
             let pl = (push * l.abs().max(1.0)).min(push * (h - l));
             let ph = (push * h.abs().max(1.0)).min(push * (h - l));
-            v = v.clamp(l + pl, h - ph);
+            // Crossed bounds (l > h) are refused before the solve starts; keep to the middle.
+            v = if l + pl <= h - ph { v.clamp(l + pl, h - ph) } else { 0.5 * (l + h) };
         } else if hl {
             v = v.max(l + push * l.abs().max(1.0));
         } else if hh {

@@ -92,6 +92,8 @@ mod tests {
         duplicate: bool,
         /// Upper bound of x0^2 + x1^2 (4; below 0.5 the problem is infeasible).
         disc: f64,
+        /// Its lower bound (none).
+        disc_lo: f64,
         jac: Vec<(usize, usize)>,
         blocks: Vec<HessBlock>,
     }
@@ -100,7 +102,14 @@ mod tests {
         fn new(a: f64, duplicate: bool) -> Self {
             let m = if duplicate { 3 } else { 2 };
             let jac = (0..m).flat_map(|i| [(i, 0), (i, 1)]).collect();
-            Self { a, duplicate, disc: 4.0, jac, blocks: vec![HessBlock { coords: vec![vec![0], vec![1]] }] }
+            Self {
+                a,
+                duplicate,
+                disc: 4.0,
+                disc_lo: f64::NEG_INFINITY,
+                jac,
+                blocks: vec![HessBlock { coords: vec![vec![0], vec![1]] }],
+            }
         }
         fn rows(&self, x: &[f64], c: &mut [f64]) {
             c[0] = x[0] + x[1];
@@ -129,7 +138,7 @@ mod tests {
         fn con_bounds(&self, lo: &mut [f64], hi: &mut [f64]) {
             lo[0] = 1.0;
             hi[0] = 1.0;
-            lo[1] = f64::NEG_INFINITY;
+            lo[1] = self.disc_lo;
             hi[1] = self.disc;
             if self.duplicate {
                 lo[2] = 1.0;
@@ -173,6 +182,20 @@ mod tests {
             }
         }
         best
+    }
+
+    /// A row whose bounds cross (lo > hi, as an OCP's region rows can when the margin eats
+    /// the region) has no feasible point: `Infeasible` from the start, cold and warm, where
+    /// pushing the slack inside its bounds once panicked (`clamp` with min > max).
+    #[test]
+    fn crossed_bounds_are_infeasible_not_a_panic() {
+        let nlp = Tiny { disc: 4.9e-4, disc_lo: 7.8e-4, ..Tiny::new(2.0, false) };
+        let warm = WarmStart { x: vec![0.3, 0.1], lambda: vec![0.1, 0.2], ..Default::default() };
+        for w in [WarmStart { x: vec![0.3, 0.1], ..Default::default() }, warm] {
+            let r = IpmSolver::new(IpmSettings::default()).solve(&nlp, &w);
+            assert_eq!(r.status, Status::Infeasible, "{:?}", r.stats);
+            assert_eq!(r.stats.iterations, 0);
+        }
     }
 
     /// Both barrier updates: the adaptive one needs the restoration phase on a = -1 (its

@@ -83,6 +83,13 @@ impl<'a, P: Nlp + ?Sized> Run<'a, P> {
             let (lambda, z_bounds) = (vec![0.0; m], vec![0.0; n]);
             Box::new(NlpResult { status: Status::NumericalFailure, x, objective: f64::NAN, lambda, z_bounds, stats })
         };
+        if prob.sb.crossed() {
+            // No point satisfies row bounds that cross: infeasible before any iteration. (A
+            // variable whose bounds meet or cross is fixed at its lower bound, as before.)
+            let mut r = fail(it.x, stats);
+            r.status = Status::Infeasible;
+            return Err(r);
+        }
         let Ok(mut kkt) = cache.kkt(nlp, &prob.fixed) else { return Err(fail(it.x, stats)) };
         debug_assert_eq!(kkt.nf, prob.nf);
         let mut ws = Workspace::new(&prob);
