@@ -452,7 +452,17 @@ impl<F: Formulation> Nlmpc<F> {
                     let r = if bounds[i] >= best {
                         self.skipped(t, &jobs[i], bounds[i], best)
                     } else {
-                        let r = self.solve_one(t, state, sr, &jobs[i]);
+                        // A solver that panics (a bug) loses its OCP, not the run.
+                        let solve = std::panic::AssertUnwindSafe(|| self.solve_one(t, state, sr, &jobs[i]));
+                        let r = std::panic::catch_unwind(solve).unwrap_or_else(|p| {
+                            let why = p
+                                .downcast_ref::<&str>()
+                                .map(|s| s.to_string())
+                                .or_else(|| p.downcast_ref::<String>().cloned())
+                                .unwrap_or_default();
+                            log::error!("t = {t:.2} s: the OCP's solver panicked: {why}");
+                            self.not_solved(t, &jobs[i], format!("the solver panicked: {why}"))
+                        });
                         if r.ok() {
                             let _ = best_objective.fetch_update(Ordering::AcqRel, Ordering::Acquire, |b| {
                                 (r.record.objective < f64::from_bits(b)).then_some(r.record.objective.to_bits())
@@ -482,6 +492,13 @@ impl<F: Formulation> Nlmpc<F> {
             }
         }
         (best, infeasible)
+    }
+
+    /// The record of a job whose solve ended without a result (`why`).
+    fn not_solved(&self, t: f64, job: &Job<F::Variant>, why: String) -> Solved {
+        let mut s = self.skipped(t, job, 0.0, 0.0);
+        s.record.status = SolveStatus::NotSolved(why);
+        s
     }
 
     /// The record of a job not solved because its bound cannot beat `best`.
