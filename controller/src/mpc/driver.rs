@@ -2,6 +2,8 @@
 //! (in parallel) through the formulation and the NLP dispatch, aggregates the solved plans,
 //! and falls back where none solved: the polar partition (Sec. 4.4), then reduced safety
 //! margins, then (optionally) the least-violation plan, then the rest of the previous plan.
+//! With `seen_openings_first` a step that sees only hypothetical openings with l_SM first
+//! tries a reduced margin that opens an opening the scan sees.
 
 use super::formulation::{Formulation, Job, PlanOutputs, StepContext};
 use super::{SolveRecord, SolveStart, SolveStatus, StepPlan};
