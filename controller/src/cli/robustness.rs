@@ -57,7 +57,7 @@ pub struct RobustnessArgs {
     #[arg(long, value_name = "SET")]
     pub load_set: Option<ParamSet>,
     /// NLP solver of the OCPs.
-    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Ipm)]
+    #[arg(long, value_enum, default_value_t = crate::mpc::driver::mpc_nlp_settings().solver)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
     #[arg(long)]

@@ -95,7 +95,7 @@ pub struct RunArgs {
     pub constant_axle_loads: bool,
     /// NLP solver of the OCPs (the interior point: docs/results/realtime.md, "The default
     /// solver").
-    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Ipm)]
+    #[arg(long, value_enum, default_value_t = crate::mpc::driver::mpc_nlp_settings().solver)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// Barrier update of the interior point (with --nlp-solver ipm or ipm-sqp): adaptive
     /// (IPOPT's free/monotone modes with Mehrotra's probing; the MPC's default) or monotone

@@ -151,7 +151,7 @@ pub struct RandomFieldsArgs {
     pub solve_budget: Option<f64>,
     /// NLP solver of the OCPs [default: `agv run`'s]. Part of the study's manifest: a study
     /// resumes only with the solver it started with.
-    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::Ipm)]
+    #[arg(long, value_enum, default_value_t = crate::mpc::driver::mpc_nlp_settings().solver)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// The plant FMU.
     #[arg(long, default_value = "target/fmu/agv_plant.fmu")]

@@ -209,10 +209,13 @@ impl<F: Formulation> Nlmpc<F> {
     /// and the records of every OCP solved.
     pub fn plan(&mut self, t: f64, state: &VehicleState, perception: &Perception) -> (StepPlan, Vec<SolveRecord>) {
         let mut log = StepLog::default();
+        let lsm = perception.safety_margin;
+        // A plan with a reduced margin, and why the full one was not kept.
         let mut reduced = None;
-        let (mut best, mut least) = match self.seen_opening(t, state, perception, &mut log) {
+        let (seen, exhausted) = self.seen_opening(t, state, perception, &mut log);
+        let (mut best, mut least) = match seen {
             Some((b, m)) => {
-                reduced = Some((m, "no opening with l_SM = {lsm} m, only hypothetical ones"));
+                reduced = Some((m, format!("no opening with l_SM = {lsm:.2} m, only hypothetical ones")));
                 (Some(b), Vec::new())
             }
             None => self.solve_sequences(t, state, &perception.safe_region, &perception.graph, &mut log),
@@ -225,16 +228,12 @@ impl<F: Formulation> Nlmpc<F> {
             least.extend(l2);
         }
         if best.is_none() {
-            for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
-                let thin = perception.with_margin(m);
-                let (mut b, _) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, &mut log);
-                if b.is_none() {
-                    let (sr, g) = thin.repartition(PartitionKind::Polar);
-                    b = self.solve_sequences(t, state, &sr, &g, &mut log).0;
-                }
-                if b.is_some() {
-                    best = b;
-                    reduced = Some((m, "every OCP infeasible with l_SM = {lsm} m"));
+            // The margins the seen-opening step solved in both partitions already failed.
+            let margins = self.settings.reduced_margins.iter().filter(|&&m| m < lsm && !exhausted.contains(&m));
+            for &m in margins {
+                if let (Some(b), _) = self.solve_with_margin(t, state, &perception.with_margin(m), None, &mut log) {
+                    best = Some(b);
+                    reduced = Some((m, format!("every OCP infeasible with l_SM = {lsm:.2} m")));
                     break;
                 }
             }
@@ -249,10 +248,7 @@ impl<F: Formulation> Nlmpc<F> {
                 rear_loads: s.outputs.rear_loads,
                 handover: s.outputs.handover,
                 horizon: s.horizon,
-                failsafe: reduced.map(|(m, why)| {
-                    let lsm = format!("{:.2}", perception.safety_margin);
-                    format!("{}: plan with l_SM = {m:.2} m", why.replace("{lsm}", &lsm))
-                }),
+                failsafe: reduced.map(|(m, why)| format!("{why}: plan with l_SM = {m:.2} m")),
             },
             None => match self.least_violation(t, state, perception, least) {
                 Some(l) => {
@@ -298,34 +294,56 @@ impl<F: Formulation> Nlmpc<F> {
 
     /// With [`DriverSettings::seen_openings_first`], where the full margin leaves only
     /// hypothetical openings but a reduced margin opens one the scan sees: the best plan over
-    /// the sequences of the largest such margin (either partition), and that margin.
+    /// the sequences of the largest such margin (either partition) with that margin, and the
+    /// margins whose OCPs were all solved in both partitions without a plan.
     fn seen_opening(
         &self,
         t: f64,
         state: &VehicleState,
         perception: &Perception,
         log: &mut StepLog,
-    ) -> Option<(Solved, f64)> {
+    ) -> (Option<(Solved, f64)>, Vec<f64>) {
+        let mut exhausted = Vec::new();
         if !self.settings.seen_openings_first || perception.graph.basis != TerminalBasis::HypotheticalOpenings {
-            return None;
+            return (None, exhausted);
         }
         for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
             let thin = perception.with_margin(m);
             if thin.graph.basis != TerminalBasis::Openings {
                 continue;
             }
-            let (mut b, _) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, log);
-            if b.is_none() {
-                let (sr, g) = thin.repartition(PartitionKind::Polar);
-                if g.basis == TerminalBasis::Openings {
-                    b = self.solve_sequences(t, state, &sr, &g, log).0;
-                }
-            }
-            if let Some(b) = b {
-                return Some((b, m));
+            match self.solve_with_margin(t, state, &thin, Some(TerminalBasis::Openings), log) {
+                (Some(b), _) => return (Some((b, m)), exhausted),
+                (None, true) => exhausted.push(m),
+                (None, false) => {}
             }
         }
-        None
+        (None, exhausted)
+    }
+
+    /// The best plan over the sequences of `thin` (a perception with a reduced margin), in
+    /// its partition and then in the polar one; with `basis`, only a partition whose terminal
+    /// regions come from it. Also whether both partitions were solved.
+    fn solve_with_margin(
+        &self,
+        t: f64,
+        state: &VehicleState,
+        thin: &Perception,
+        basis: Option<TerminalBasis>,
+        log: &mut StepLog,
+    ) -> (Option<Solved>, bool) {
+        let wanted = |g: &RegionGraph| basis.is_none_or(|b| g.basis == b);
+        let first = wanted(&thin.graph);
+        if first {
+            if let b @ Some(_) = self.solve_sequences(t, state, &thin.safe_region, &thin.graph, log).0 {
+                return (b, false);
+            }
+        }
+        let (sr, g) = thin.repartition(PartitionKind::Polar);
+        if !wanted(&g) {
+            return (None, false);
+        }
+        (self.solve_sequences(t, state, &sr, &g, log).0, first)
     }
 
     /// Whether the rest of the previous plan can still be driven: it lasts the execution
