@@ -3,7 +3,7 @@
 //! `ocp_debug ch5|ch6|bd3|warm INTERVALS DEGREE [MERIT_MEMORY PENALTY_INIT MIN_EIG]`
 //! (`QUIET=1` drops the per-iteration lines). `AGV_NLP=ipm` solves with the interior-point
 //! method instead of the SQP (`AGV_IPM_MU`, `AGV_IPM_KAPPA`, `AGV_IPM_PUSH` override its
-//! mu_init, kappa_mu and bound_push; `AGV_IPM_MU_STRATEGY`, `AGV_IPM_CORRECTOR` the barrier update).
+//! mu_init, kappa_mu and bound_push, `AGV_IPM_TOL` the stationarity and complementarity tolerances; `AGV_IPM_MU_STRATEGY`, `AGV_IPM_CORRECTOR` the barrier update).
 use agv::nlp::{IpmSettings, IpmSolver, MuOracle, MuStrategy, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
@@ -51,6 +51,8 @@ fn run<M: OcpModel>(p: Problem<M>, settings: SqpSettings) {
             mu_init: env("AGV_IPM_MU", d.mu_init),
             kappa_mu: env("AGV_IPM_KAPPA", d.kappa_mu),
             bound_push: env("AGV_IPM_PUSH", d.bound_push),
+            tol_stationarity: env("AGV_IPM_TOL", d.tol_stationarity),
+            tol_complementarity: env("AGV_IPM_TOL", d.tol_complementarity),
             ..ipm_strategy(d)
         };
         // AGV_REPEAT=N: N more solves by the same solver (its KKT analysis cached after the

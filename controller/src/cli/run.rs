@@ -65,7 +65,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub lidar_seed: Option<u64>,
     /// Smaller safety margins [m] to plan with, in order, when no OCP is feasible with the
-    /// scenario's l_SM; "" turns the fall-back off [default: 2.0,1.4,1.2].
+    /// scenario's l_SM; "" turns the fall-back off [default: 2.0,1.4,1.2; the robust controller:
+    /// 0.9 l_SM, 0.8 l_SM, then those below].
     #[arg(long, value_name = "M1,M2,...")]
     pub fallback_margins: Option<String>,
     /// Where the scenario's l_SM leaves only hypothetical openings but the scan shows an
@@ -387,6 +388,11 @@ pub(crate) fn robust_controller(
     if args.fz_margin.is_none() {
         base.ocp.fz_margin = 0.0;
     }
+    // The fall-back margins start at 0.9 and 0.8 l_SM (`graded_margins`) unless given.
+    if args.fallback_margins.is_none() {
+        let lsm = cfg.scenario.params.safety_margin;
+        base.driver.reduced_margins = crate::mpc::driver::graded_margins(lsm, &base.driver.reduced_margins);
+    }
     let mut rs = crate::mpc::robust::RobustSettings::thesis(args.formulation);
     if let Some(s) = args.traj_set {
         rs.traj_set = s;
@@ -534,6 +540,28 @@ fn parse_margins(m: &str) -> Result<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+
+    fn margins(argv: &[&str]) -> Vec<f64> {
+        use clap::Parser;
+        let args = Cli::try_parse_from([&["agv-run"], argv].concat()).expect("flags").run;
+        let Setup::Mpc(_, c) = setup(&args).expect("setup") else { panic!("an MPC") };
+        serde_json::from_value(c.settings()["driver"]["reduced_margins"].clone()).expect("margins")
+    }
+
+    /// The robust controller's fall-back ladder starts at 0.9 and 0.8 l_SM; the variable-speed
+    /// one keeps the base ladder; `--fallback-margins` overrides both.
+    #[test]
+    fn the_robust_fall_back_margins_are_graded_unless_given() {
+        assert_eq!(margins(&["--scenario", "ch7"]), vec![2.7, 2.4, 2.0, 1.4, 1.2]);
+        assert_eq!(margins(&["--scenario", "ch7", "--controller", "variable-speed"]), vec![2.0, 1.4, 1.2]);
+        assert_eq!(margins(&["--scenario", "ch7", "--fallback-margins", "2.5"]), vec![2.5]);
+    }
 
     #[test]
     fn cli_run_exit_codes_are_distinct_and_clear_of_error_and_usage() {

@@ -112,6 +112,18 @@ impl Default for DriverSettings {
     }
 }
 
+/// A fall-back ladder that first keeps most of the margin: 0.9 l_SM and 0.8 l_SM (to the cm; the soft
+/// distance's share of l_SM, Sec. 7.2), then the margins of `base` below those. With the
+/// worst-case sets of Ch. 7 the plant turns more or less than the prediction, so the full
+/// margin is lost by a few decimetres, not metres; jumping to 2.0 m of a 3 m margin let
+/// MPC3's plans take the body within the soft distance (docs/results/robustness.md).
+pub fn graded_margins(l_sm: f64, base: &[f64]) -> Vec<f64> {
+    let cm = |m: f64| (m * 100.0).round() / 100.0;
+    let top = [cm(0.9 * l_sm), cm(0.8 * l_sm)];
+    let floor = top[1];
+    top.into_iter().chain(base.iter().copied().filter(|&m| m < floor - 1e-9)).collect()
+}
+
 /// Brake the fall-back `plan` from speed `u` at deceleration `a` (its speed reference falls
 /// to 0 over the execution horizon and stays there); a braking plan in force keeps braking
 /// at the next fall-back, which takes the rest of it.
@@ -824,6 +836,19 @@ mod tests {
         // The speed and acceleration the model does not have are the measured ones.
         assert_eq!((p.u, p.a_x), (20.0, 0.5));
         assert_eq!(mpc.predict(0.0, &st, 0.0), st);
+    }
+
+    /// The graded ladder keeps 0.9 and 0.8 l_SM first, then the base margins below 0.8 l_SM.
+    #[test]
+    fn graded_margins_start_near_l_sm() {
+        let g = super::graded_margins(3.0, &[2.0, 1.4, 1.2]);
+        let want = [2.7, 2.4, 2.0, 1.4, 1.2];
+        assert_eq!(g.len(), want.len());
+        assert!(g.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12), "{g:?}");
+        // A base margin above 0.8 l_SM is dropped: the graded steps cover it.
+        let g = super::graded_margins(2.0, &[2.0, 1.4, 1.2]);
+        let want = [1.8, 1.6, 1.4, 1.2];
+        assert!(g.len() == 4 && g.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12), "{g:?}");
     }
 
     /// The fall-back brakes where the formulation commands the speed (Ch. 6, at the plant's
