@@ -169,3 +169,55 @@ fn noise_study_perturbs_the_measured_pose_and_is_deterministic_per_seed() {
     ]));
     assert_ne!(read(&exact.join("time_series.csv")), a);
 }
+
+/// `DriverSettings::sqp_rescue`: on the S1 plant, MPC4 reaches the step at 13.0 s (the second
+/// block entering the LIDAR range) where the interior point ends every OCP without a plan
+/// (off: "no OCP solved", the fail-safe); with the SQP solving that step's OCPs again (the
+/// robust controller's default) the step has a plan and its SQP solves are recorded as
+/// `sqp_rescue`. The solve budget is lifted so the run does not depend on the load.
+#[test]
+fn the_sqp_solves_a_step_the_interior_point_leaves_without_a_plan() {
+    let fmu = plant_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let run = |rescue: &str| {
+        let out = dir.path().join(rescue);
+        let o = agv(&[
+            "-q",
+            "run",
+            "--fmu",
+            &fmu,
+            "--scenario",
+            "ch7",
+            "--formulation",
+            "mpc4",
+            "--plant-set",
+            "S1",
+            "--time-limit",
+            "14",
+            "--solve-budget",
+            "30",
+            "--sqp-rescue",
+            rescue,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(out.join("summary.json").is_file(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+        let plans: serde_json::Value = serde_json::from_str(&read(&out.join("plans.json"))).unwrap();
+        let unplanned = plans
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["failsafe"].as_str().is_some_and(|f| f.starts_with("no OCP solved")))
+            .count();
+        let solves = read(&out.join("solves.csv"));
+        let rescued: Vec<&str> = solves.lines().filter(|l| l.ends_with(",sqp_rescue")).collect();
+        (summary["sqp_rescues"].as_u64().unwrap(), unplanned, rescued.iter().any(|l| l.contains(",Converged,")))
+    };
+    let (n_off, unplanned_off, _) = run("off");
+    assert_eq!(n_off, 0);
+    assert!(unplanned_off >= 1, "the interior point alone leaves a step without a plan");
+    let (n_on, unplanned_on, converged) = run("on");
+    assert!(n_on > 0 && converged, "{n_on} SQP solves, one converged: {converged}");
+    assert_eq!(unplanned_on, 0);
+}

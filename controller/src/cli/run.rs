@@ -104,6 +104,15 @@ pub struct RunArgs {
     /// without multipliers, so this is the update they use.
     #[arg(long, value_enum)]
     pub ipm_barrier: Option<crate::nlp::MuStrategy>,
+    /// The interior point's feasibility restoration phase where its line search finds no
+    /// acceptable step (on), or end such an OCP `Infeasible` (off) [default: off in the MPC].
+    #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
+    pub ipm_restoration: Option<bool>,
+    /// With the interior point: where no OCP of a step's sequences gives a plan, solve them
+    /// again with the SQP before falling back (on), or not (off) [default: on for the robust
+    /// controller, off for the others].
+    #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
+    pub sqp_rescue: Option<bool>,
     /// The controller [default: the one the scenario is written for]. Running a scenario
     /// with another controller is allowed when asked for here, and noted in the log.
     #[arg(long, value_enum)]
@@ -388,7 +397,12 @@ pub(crate) fn robust_controller(
     if args.fz_margin.is_none() {
         base.ocp.fz_margin = 0.0;
     }
-    // The fall-back margins start at 0.9 and 0.8 l_SM (`graded_margins`) unless given.
+    // The SQP solves again where the interior point leaves a step without a plan
+    // (`DriverSettings::sqp_rescue`), and the fall-back margins start at 0.9 and 0.8 l_SM
+    // (`graded_margins`), unless asked otherwise.
+    if args.sqp_rescue.is_none() {
+        base.driver.sqp_rescue = true;
+    }
     if args.fallback_margins.is_none() {
         let lsm = cfg.scenario.params.safety_margin;
         base.driver.reduced_margins = crate::mpc::driver::graded_margins(lsm, &base.driver.reduced_margins);
@@ -492,6 +506,12 @@ fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()
     if let Some(b) = args.ipm_barrier {
         d.nlp.ipm.mu_strategy = b;
     }
+    if let Some(r) = args.ipm_restoration {
+        d.nlp.ipm.restoration = r;
+    }
+    if let Some(r) = args.sqp_rescue {
+        d.sqp_rescue = r;
+    }
     if let Some(v) = args.least_violation_max {
         d.least_violation_max = checks::non_negative(v, "--least-violation-max", "m")?;
     }
@@ -547,20 +567,28 @@ mod tests {
         run: RunArgs,
     }
 
-    fn margins(argv: &[&str]) -> Vec<f64> {
+    fn driver(argv: &[&str]) -> serde_json::Value {
         use clap::Parser;
         let args = Cli::try_parse_from([&["agv-run"], argv].concat()).expect("flags").run;
         let Setup::Mpc(_, c) = setup(&args).expect("setup") else { panic!("an MPC") };
-        serde_json::from_value(c.settings()["driver"]["reduced_margins"].clone()).expect("margins")
+        c.settings()["driver"].clone()
     }
 
-    /// The robust controller's fall-back ladder starts at 0.9 and 0.8 l_SM; the variable-speed
-    /// one keeps the base ladder; `--fallback-margins` overrides both.
+    fn margins(argv: &[&str]) -> Vec<f64> {
+        serde_json::from_value(driver(argv)["reduced_margins"].clone()).expect("margins")
+    }
+
+    /// The robust controller's fall-back ladder starts at 0.9 and 0.8 l_SM and the SQP solves
+    /// again where the interior point leaves a step without a plan; the variable-speed
+    /// controller keeps the base ladder and no rescue; the flags override both.
     #[test]
-    fn the_robust_fall_back_margins_are_graded_unless_given() {
+    fn the_robust_controller_grades_its_margins_and_rescues_with_the_sqp_unless_told() {
         assert_eq!(margins(&["--scenario", "ch7"]), vec![2.7, 2.4, 2.0, 1.4, 1.2]);
         assert_eq!(margins(&["--scenario", "ch7", "--controller", "variable-speed"]), vec![2.0, 1.4, 1.2]);
         assert_eq!(margins(&["--scenario", "ch7", "--fallback-margins", "2.5"]), vec![2.5]);
+        assert_eq!(driver(&["--scenario", "ch7"])["sqp_rescue"], true);
+        assert_eq!(driver(&["--scenario", "ch7", "--sqp-rescue", "off"])["sqp_rescue"], false);
+        assert_eq!(driver(&["--scenario", "ch7", "--controller", "variable-speed"])["sqp_rescue"], false);
     }
 
     #[test]

@@ -87,6 +87,15 @@ pub struct DriverSettings {
     /// the best objective solved so far: they cannot be the step's plan (default on).
     #[serde(default = "yes")]
     pub skip_bounded: bool,
+    /// Where every OCP of a sequence set ends without a plan under the interior point, solve
+    /// the set again with the SQP (from the same guesses) before the step falls back to a
+    /// smaller margin or the fail-safe. The interior point can stall far from feasibility,
+    /// its steps cut short by the fraction to the boundary, and call an OCP infeasible that
+    /// the SQP's elastic mode solves; this costs SQP solves only on the steps that would
+    /// otherwise have no plan. Default off; on in the robust controller (Ch. 7), where it
+    /// took MPC3 and MPC4 to no failure on the 50 LHD plants (docs/results/robustness.md).
+    #[serde(default)]
+    pub sqp_rescue: bool,
 }
 
 fn yes() -> bool {
@@ -108,6 +117,7 @@ impl Default for DriverSettings {
             warm_start: false,
             warm_retry_infeasible: false,
             skip_bounded: true,
+            sqp_rescue: false,
         }
     }
 }
@@ -455,6 +465,30 @@ impl<F: Formulation> Nlmpc<F> {
         if jobs.is_empty() {
             return (None, Vec::new());
         }
+        let nlp = &self.settings.nlp;
+        let (best, infeasible) = self.solve_jobs(t, state, sr, &jobs, nlp, false, log);
+        if best.is_some() || !self.settings.sqp_rescue || nlp.solver != crate::nlp::NlpSolverKind::Ipm {
+            return (best, infeasible);
+        }
+        let sqp = NlpSettings { solver: crate::nlp::NlpSolverKind::Sqp, ..nlp.clone() };
+        let (best, more) = self.solve_jobs(t, state, sr, &jobs, &sqp, true, log);
+        (best, infeasible.into_iter().chain(more).collect())
+    }
+
+    /// [`Self::solve_sequences`]'s solves of `jobs` with the solver of `nlp` (recorded as
+    /// [`SolveStart::SqpRescue`] with `rescue`).
+    #[allow(clippy::too_many_arguments)]
+    fn solve_jobs(
+        &self,
+        t: f64,
+        state: &VehicleState,
+        sr: &SafeRegion,
+        jobs: &[Job<F::Variant>],
+        nlp: &NlpSettings,
+        rescue: bool,
+        log: &mut StepLog,
+    ) -> (Option<Solved>, Vec<Solved>) {
+        let ctx = StepContext { t, state, previous: self.previous.as_ref() };
         let threads = if self.settings.threads == 0 {
             std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
         } else {
@@ -485,7 +519,7 @@ impl<F: Formulation> Nlmpc<F> {
                         self.skipped(t, &jobs[i], bounds[i], best)
                     } else {
                         // A solver that panics (a bug) loses its OCP, not the run.
-                        let solve = std::panic::AssertUnwindSafe(|| self.solve_one(t, state, sr, &jobs[i]));
+                        let solve = std::panic::AssertUnwindSafe(|| self.solve_one(t, state, sr, &jobs[i], nlp));
                         let r = std::panic::catch_unwind(solve).unwrap_or_else(|p| {
                             let why = p
                                 .downcast_ref::<&str>()
@@ -495,6 +529,10 @@ impl<F: Formulation> Nlmpc<F> {
                             log::error!("t = {t:.2} s: the OCP's solver panicked: {why}");
                             self.not_solved(t, &jobs[i], format!("the solver panicked: {why}"))
                         });
+                        let mut r = r;
+                        if rescue {
+                            r.record.start = SolveStart::SqpRescue;
+                        }
                         if r.ok() {
                             let _ = best_objective.fetch_update(Ordering::AcqRel, Ordering::Acquire, |b| {
                                 (r.record.objective < f64::from_bits(b)).then_some(r.record.objective.to_bits())
@@ -554,7 +592,14 @@ impl<F: Formulation> Nlmpc<F> {
         }
     }
 
-    fn solve_one(&self, t: f64, st: &VehicleState, sr: &SafeRegion, job: &Job<F::Variant>) -> Solved {
+    fn solve_one(
+        &self,
+        t: f64,
+        st: &VehicleState,
+        sr: &SafeRegion,
+        job: &Job<F::Variant>,
+        nlp: &NlpSettings,
+    ) -> Solved {
         let started = Instant::now();
         let (seq, terminal) = (&job.sequence.regions[..], job.sequence.terminal);
         let regions: Vec<_> = seq.iter().map(|&ri| &sr.regions[ri]).collect();
@@ -590,18 +635,18 @@ impl<F: Formulation> Nlmpc<F> {
         let cold = WarmStart { x: xinit, ..Default::default() };
         let (res, start, from) = match self.warm_point(&tr, t, &regions) {
             Some(warm) => {
-                let r = self.settings.nlp.solve(&tr, &warm, &self.kkt_cache);
+                let r = nlp.solve(&tr, &warm, &self.kkt_cache);
                 // An infeasibility verdict stands unless asked otherwise: a cold re-solve of an
                 // infeasible sequence doubles its cost (docs/results/realtime.md).
                 if r.status.ok() || (r.status == Status::Infeasible && !self.settings.warm_retry_infeasible) {
                     (r, SolveStart::Warm, warm)
                 } else {
-                    let mut r2 = self.settings.nlp.solve(&tr, &cold, &self.kkt_cache);
+                    let mut r2 = nlp.solve(&tr, &cold, &self.kkt_cache);
                     r2.stats.iterations += r.stats.iterations;
                     (r2, SolveStart::WarmThenCold, cold)
                 }
             }
-            None => (self.settings.nlp.solve(&tr, &cold, &self.kkt_cache), SolveStart::Cold, cold),
+            None => (nlp.solve(&tr, &cold, &self.kkt_cache), SolveStart::Cold, cold),
         };
         let plan = tr.plan(&res.x);
         if let Some(dir) = &self.settings.dump_ocp {

@@ -75,6 +75,9 @@ pub enum SolveStart {
     /// The warm solve failed and the OCP was solved again from the formulation's guess (the
     /// record's iterations and time are both solves').
     WarmThenCold,
+    /// The SQP's solve, from the formulation's guess, of an OCP the interior point left
+    /// without a plan on a step where no OCP gave one ([`driver::DriverSettings::sqp_rescue`]).
+    SqpRescue,
 }
 
 /// What one OCP solve did (recorded for every OCP of every step).

@@ -351,6 +351,9 @@ pub struct Summary {
     /// OCPs started from the previous step's plan, and of those the ones solved again cold.
     pub warm_starts: usize,
     pub warm_then_cold: usize,
+    /// OCPs the SQP solved again after the interior point left their step without a plan.
+    #[serde(default)]
+    pub sqp_rescues: usize,
     pub failsafe_count: usize,
     /// The latency mode of the run (`None`: the plant paused while the controller planned).
     pub latency: Option<Latency>,
@@ -608,7 +611,8 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         max_solve_ms: times.last().copied().unwrap_or(0.0),
         ocp_iterations: solves.iter().map(|s| s.iterations).sum(),
         total_solve_ms: times.iter().sum(),
-        warm_starts: solves.iter().filter(|s| s.start != SolveStart::Cold).count(),
+        warm_starts: solves.iter().filter(|s| matches!(s.start, SolveStart::Warm | SolveStart::WarmThenCold)).count(),
+        sqp_rescues: solves.iter().filter(|s| s.start == SolveStart::SqpRescue).count(),
         warm_then_cold: solves.iter().filter(|s| s.start == SolveStart::WarmThenCold).count(),
         failsafe_count: plans.iter().filter(|p| p.failsafe.is_some()).count(),
         latency: cfg.latency,
