@@ -1,7 +1,7 @@
 //! `agv study robustness` as a process (issue 22 items 4-6): a small study (two plants, two
 //! formulations, a short field) records the formulation and the plant's parameter set in every
 //! run's summary.json; two shards merged by `agv study merge` give the unsharded study's tables
-//! byte for byte; the noise study perturbs the measured pose. Needs the plant FMU
+//! byte for byte (and the same figures); the noise study perturbs the measured pose. Needs the plant FMU
 //! (scripts/build-fmu.sh).
 
 use std::path::{Path, PathBuf};
@@ -112,9 +112,13 @@ fn robustness_study_records_its_runs_and_two_shards_merge_to_the_unsharded_table
     assert!(!a.join("table.md").exists(), "a shard writes no tables");
     let merged = dir.path().join("merged");
     ok(&agv(&["-q", "study", "merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()]));
-    for f in ["table.md", "table.csv", "summary.json"] {
+    // The figures (Figs. 7.14-7.16) too: one per formulation, drawn from the runs' files.
+    for f in ["table.md", "table.csv", "summary.json", "figure-mpc0.svg", "figure-mpc3.svg"] {
         assert_eq!(read(&merged.join(f)), read(&whole.join(f)), "{f}");
     }
+    let fig = read(&whole.join("figure-mpc3.svg"));
+    assert!(fig.contains("MPC3 on ") && fig.contains(": 2 runs, ") && fig.contains("F_z,threshold"), "{fig}");
+    assert!(whole.join("figure-mpc3.png").is_file());
 }
 
 #[test]

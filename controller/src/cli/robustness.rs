@@ -148,9 +148,11 @@ pub fn run(args: RobustnessArgs, quiet: bool) -> Result<u8> {
     if !super::study::print_batch_report(&mut stdout, &report, &opts, &out)? {
         return Ok(0);
     }
-    let records: Vec<batch::Record> = batch::collect(std::slice::from_ref(&out))?.into_iter().map(|r| r.0).collect();
+    let found = batch::collect(std::slice::from_ref(&out))?;
+    let records: Vec<batch::Record> = found.iter().map(|r| r.0.clone()).collect();
     let t = robustness::tables(&study, &records);
     write_tables(&out, &t)?;
+    write_figures(&out, &study, &found)?;
     writeln!(stdout, "{}\n{}", t.md, t.timing)?;
     writeln!(stdout, "results: {}", out.display())?;
     Ok(0)
@@ -167,6 +169,101 @@ pub fn write_tables(out: &Path, t: &robustness::Tables) -> Result<()> {
             ("timing.md", t.timing.clone().into_bytes()),
         ],
     )
+}
+
+/// Points of a curve.
+type Curve = Vec<(f64, f64)>;
+
+/// A run's path (x, y) and least rear tire load against time, every 0.1 s of its
+/// `time_series.csv`.
+fn run_series(dir: &Path) -> Result<(Curve, Curve)> {
+    let text = std::fs::read_to_string(dir.join("time_series.csv"))
+        .with_context(|| format!("cannot read {}", dir.join("time_series.csv").display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).with_context(|| format!("{}: no column {name}", dir.display()))
+    };
+    let (t, x, y, rl, rr) = (col("t [s]")?, col("x [m]")?, col("y [m]")?, col("Fz_rl [N]")?, col("Fz_rr [N]")?);
+    let (mut path, mut load) = (Vec::new(), Vec::new());
+    for line in lines.step_by(10) {
+        let v: Vec<f64> = line.split(',').map(|f| f.parse().unwrap_or(f64::NAN)).collect();
+        if v.len() == header.len() {
+            path.push((v[x], v[y]));
+            load.push((v[t], v[rl].min(v[rr])));
+        }
+    }
+    Ok((path, load))
+}
+
+/// Figs. 7.14-7.16: per formulation, every run's path over the field and its least rear
+/// tire load against time, the failed runs (any issue of Sec. 7.2) in red; `figure-<mpcN>.svg`
+/// and `.png` in `out`. Drawn from the runs' files, so merged shards draw the same figures.
+pub fn write_figures(out: &Path, study: &robustness::Study, found: &[(batch::Record, PathBuf)]) -> Result<()> {
+    use crate::report::svg::{figure, Panel, Series};
+    let mut obstacles: Option<Vec<Vec<(f64, f64)>>> = None;
+    for &k in &study.formulations {
+        let mut runs: Vec<(&batch::Record, &PathBuf, robustness::RobustRun)> = found
+            .iter()
+            .filter(|(r, _)| r.status == batch::Status::Done)
+            .filter_map(|(r, d)| {
+                serde_json::from_value::<robustness::RobustRun>(r.data.clone()).ok().map(|x| (r, d, x))
+            })
+            .filter(|(_, _, x)| x.formulation == k)
+            .collect();
+        if runs.is_empty() {
+            continue;
+        }
+        runs.sort_by_key(|(r, _, _)| r.index);
+        if obstacles.is_none() {
+            let sc: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(runs[0].1.join("scenario.json"))?)?;
+            obstacles = serde_json::from_value::<Vec<Vec<[f64; 2]>>>(sc["obstacles"].clone())
+                .ok()
+                .map(|o| o.iter().map(|p| p.iter().map(|q| (q[1], q[0])).collect()).collect());
+        }
+        let mut traj = Panel {
+            title: "paths (lateral scale exaggerated)".into(),
+            x_label: "y [m]".into(),
+            y_label: "x [m]".into(),
+            polygons: obstacles.clone().unwrap_or_default(),
+            ..Default::default()
+        };
+        let mut load = Panel {
+            title: "least rear tire load".into(),
+            x_label: "t [s]".into(),
+            y_label: "F_z [N]".into(),
+            ..Default::default()
+        };
+        let failed = runs.iter().filter(|r| r.2.issues.any()).count();
+        let (mut first_ok, mut first_failed) = (true, true);
+        // The clean runs first, so the failed ones are drawn over them.
+        runs.sort_by_key(|r| r.2.issues.any());
+        for (_, dir, run) in &runs {
+            let (path, fz) = run_series(dir)?;
+            let bad = run.issues.any();
+            let (color, first) = if bad { ("#d62728", &mut first_failed) } else { ("#7aa6c8", &mut first_ok) };
+            let label = match (*first, bad) {
+                (true, true) => format!("failed ({failed})"),
+                (true, false) => format!("clean ({})", runs.len() - failed),
+                _ => String::new(),
+            };
+            *first = false;
+            let (ys, xs): (Vec<f64>, Vec<f64>) = path.iter().map(|&(x, y)| (y, x)).unzip();
+            traj.series.push(Series::new(label.clone(), ys, xs).color(color));
+            let (t, f): (Vec<f64>, Vec<f64>) = fz.into_iter().unzip();
+            load.series.push(Series::new(label, t, f).color(color));
+        }
+        let t_end = load.series.iter().flat_map(|s| s.x.last().copied()).fold(0.0, f64::max);
+        load.series
+            .push(Series::new("F_z,threshold", vec![0.0, t_end], vec![1000.0, 1000.0]).dashed().color("#333333"));
+        let title = format!("{} on {}: {} runs, {failed} failed", k.name().to_uppercase(), study.scenario, runs.len());
+        let svg = figure(&title, &[traj, load], 1, 1100.0, 340.0);
+        let name = format!("figure-{}", k.name());
+        super::study::write_atomic(out, &[(&format!("{name}.svg"), svg.clone().into_bytes())])?;
+        crate::report::png::write_png(&svg, &out.join(format!("{name}.png")))?;
+    }
+    Ok(())
 }
 
 /// The issues of Sec. 7.2 from a run's summary, each judged on its own: the hard ones end
@@ -291,6 +388,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, manifest: &serde_json::Value)
     let records: Vec<batch::Record> = found.iter().map(|r| r.0.clone()).collect();
     let t = robustness::tables(&study, &records);
     write_tables(&out, &t)?;
+    write_figures(&out, &study, &found)?;
     super::study::write_locations(&out, &found)?;
     let total = study.runs()?.len();
     let mut stdout = std::io::stdout().lock();

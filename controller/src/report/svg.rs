@@ -13,11 +13,17 @@ pub struct Series {
     pub dashed: bool,
     /// Draw the points as markers instead of a line (measured data).
     pub markers: bool,
+    /// A colour of its own (`#rrggbb`) instead of the next of the palette.
+    pub color: Option<&'static str>,
 }
 
 impl Series {
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y, dashed: false, markers: false }
+        Self { label: label.into(), x, y, dashed: false, markers: false, color: None }
+    }
+    pub fn color(mut self, c: &'static str) -> Self {
+        self.color = Some(c);
+        self
     }
     pub fn markers(mut self) -> Self {
         self.markers = true;
@@ -113,7 +119,7 @@ fn bounds(panel: &Panel) -> Option<(f64, f64, f64, f64)> {
     Some((x0, x1, y0, y1))
 }
 
-fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64) {
+fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64, id: &str) {
     let (ml, mr, mt, mb) = (70.0, 20.0, 28.0, 42.0);
     let (pw, ph) = (w - ml - mr, h - mt - mb);
     let Some((mut x0, mut x1, mut y0, mut y1)) = panel.view.or_else(|| bounds(panel)) else {
@@ -191,8 +197,6 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
         esc(&panel.y_label)
     );
     // Clip ids unique in the process, so that figures can be composed into one document.
-    static CLIP_ID: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let id = CLIP_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let _ = writeln!(
         out,
         r#"<clipPath id="clip{id}"><rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}"/></clipPath><g clip-path="url(#clip{id})">"#,
@@ -207,7 +211,7 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
             writeln!(out, r##"<polygon points="{}" fill="#9a9a9a" stroke="#555" stroke-width="0.8"/>"##, pts.join(" "));
     }
     for (k, s) in panel.series.iter().enumerate() {
-        let color = COLORS[k % COLORS.len()];
+        let color = s.color.unwrap_or(COLORS[k % COLORS.len()]);
         if s.markers {
             let stride = (s.x.len() / 3000).max(1);
             for i in (0..s.x.len()).step_by(stride) {
@@ -241,9 +245,11 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
     let _ = writeln!(out, "</g>");
     // Legend.
     if panel.series.len() > 1 || panel.series.first().is_some_and(|s| !s.label.is_empty()) {
-        for (k, s) in panel.series.iter().enumerate() {
-            let color = COLORS[k % COLORS.len()];
-            let (lx, ly) = (ox + ml + pw - 150.0, oy + mt + 14.0 + 15.0 * k as f64);
+        // Series without a label (one of many alike) have no legend entry.
+        let labelled = panel.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty());
+        for (row, (k, s)) in labelled.enumerate() {
+            let color = s.color.unwrap_or(COLORS[k % COLORS.len()]);
+            let (lx, ly) = (ox + ml + pw - 150.0, oy + mt + 14.0 + 15.0 * row as f64);
             let dash = if s.dashed {
                 r#" stroke-dasharray="6,4""#
             } else if s.markers {
@@ -268,6 +274,12 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64)
 
 /// A figure of panels in a grid of `cols` columns, each panel `w` by `h` pixels.
 pub fn figure(title: &str, panels: &[Panel], cols: usize, w: f64, h: f64) -> String {
+    figure_tagged(title, panels, cols, w, h, "")
+}
+
+/// [`figure`] with its clip-path ids prefixed by `tag`, for figures nested in one document
+/// (the ids depend on nothing but the figure, so the same figure is the same bytes).
+pub fn figure_tagged(title: &str, panels: &[Panel], cols: usize, w: f64, h: f64, tag: &str) -> String {
     let cols = cols.max(1);
     let rows = panels.len().div_ceil(cols).max(1);
     let (fw, fh) = (w * cols as f64, h * rows as f64 + 30.0);
@@ -284,7 +296,7 @@ pub fn figure(title: &str, panels: &[Panel], cols: usize, w: f64, h: f64) -> Str
     );
     for (i, p) in panels.iter().enumerate() {
         let (r, c) = (i / cols, i % cols);
-        draw_panel(&mut out, p, c as f64 * w, 30.0 + r as f64 * h, w, h);
+        draw_panel(&mut out, p, c as f64 * w, 30.0 + r as f64 * h, w, h, &format!("{tag}{i}"));
     }
     out.push_str("</svg>\n");
     out
