@@ -86,6 +86,8 @@ fn agv_run_removes_its_extracted_fmu_on_sigterm_and_sigint() {
         fmu.display()
     );
     let out = tempfile::tempdir().unwrap();
-    let args = ["run", "--scenario", "ch5-tc1", "--fmu", fmu.to_str().unwrap(), "-o", out.path().to_str().unwrap()];
+    // Ch. 6 test case 3 (about 3x real time, several seconds): ch5-tc1 with the interior point
+    // can end within the half second the test waits.
+    let args = ["run", "--scenario", "ch6-tc3", "--fmu", fmu.to_str().unwrap(), "-o", out.path().to_str().unwrap()];
     check(&args, Duration::from_millis(500));
 }
