@@ -5,11 +5,44 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
+/// Families the figures ask for (`font-family` of `report::svg`).
+const FIGURE_FAMILIES: [&str; 2] = ["DejaVu Sans", "Arial"];
+
+/// The system fonts, with the files of the figures' families read into memory once: a face
+/// whose source is a file is read again for every glyph drawn (the outline, then the colour,
+/// bitmap and SVG tables), which took a tenth of a short `agv run`.
 fn fonts() -> Arc<resvg::usvg::fontdb::Database> {
-    static DB: OnceLock<Arc<resvg::usvg::fontdb::Database>> = OnceLock::new();
+    use resvg::usvg::fontdb::{Database, Source};
+    static DB: OnceLock<Arc<Database>> = OnceLock::new();
     DB.get_or_init(|| {
-        let mut db = resvg::usvg::fontdb::Database::new();
-        db.load_system_fonts();
+        let mut system = Database::new();
+        system.load_system_fonts();
+        let wanted = |f: &resvg::usvg::fontdb::FaceInfo| {
+            f.families.iter().any(|(name, _)| FIGURE_FAMILIES.contains(&name.as_str()))
+        };
+        let mut files: Vec<std::path::PathBuf> = system
+            .faces()
+            .filter(|f| wanted(f))
+            .filter_map(|f| match &f.source {
+                Source::File(p) => Some(p.clone()),
+                _ => None,
+            })
+            .collect();
+        files.sort();
+        files.dedup();
+        let mut db = Database::new();
+        let mut loaded = Vec::new();
+        for p in files {
+            if let Ok(bytes) = std::fs::read(&p) {
+                db.load_font_data(bytes);
+                loaded.push(p);
+            }
+        }
+        for f in system.faces() {
+            if !matches!(&f.source, Source::File(p) if loaded.contains(p)) {
+                db.push_face_info(f.clone());
+            }
+        }
         Arc::new(db)
     })
     .clone()
