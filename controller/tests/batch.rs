@@ -209,7 +209,8 @@ fn batch_half_written_run_is_never_counted_and_runs_again() {
 fn batch_run_over_its_wall_time_budget_is_recorded_not_a_hang() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("budget");
-    let mut args = study_args(&out, &["--run-budget", "0.3"]);
+    // 20 ms: far less than any closed-loop run takes (a short run now ends in about 0.3 s).
+    let mut args = study_args(&out, &["--run-budget", "0.02"]);
     let n = args.iter().position(|a| a == "--n").unwrap();
     args[n + 1] = "1".into();
     let t0 = Instant::now();
