@@ -177,22 +177,12 @@ type Curve = Vec<(f64, f64)>;
 /// A run's path (x, y) and least rear tire load against time, every 0.1 s of its
 /// `time_series.csv`.
 fn run_series(dir: &Path) -> Result<(Curve, Curve)> {
-    let text = std::fs::read_to_string(dir.join("time_series.csv"))
-        .with_context(|| format!("cannot read {}", dir.join("time_series.csv").display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| {
-        header.iter().position(|h| *h == name).with_context(|| format!("{}: no column {name}", dir.display()))
-    };
-    let (t, x, y, rl, rr) = (col("t [s]")?, col("x [m]")?, col("y [m]")?, col("Fz_rl [N]")?, col("Fz_rr [N]")?);
-    let (mut path, mut load) = (Vec::new(), Vec::new());
-    for line in lines.step_by(10) {
-        let v: Vec<f64> = line.split(',').map(|f| f.parse().unwrap_or(f64::NAN)).collect();
-        if v.len() == header.len() {
-            path.push((v[x], v[y]));
-            load.push((v[t], v[rl].min(v[rr])));
-        }
-    }
+    let table = crate::report::timeseries::Table::read(&dir.join("time_series.csv"))?;
+    let col = |name: &str| table.col(name).with_context(|| format!("{}: no column {name}", dir.display()));
+    let (t, x, y, rl, rr) = (col("t")?, col("x")?, col("y")?, col("Fz_rl")?, col("Fz_rr")?);
+    let every = (0..t.len()).step_by(10);
+    let path = every.clone().map(|i| (x[i], y[i])).collect();
+    let load = every.map(|i| (t[i], rl[i].min(rr[i]))).collect();
     Ok((path, load))
 }
 
@@ -255,13 +245,13 @@ pub fn write_figures(out: &Path, study: &robustness::Study, found: &[(batch::Rec
             load.series.push(Series::new(label, t, f).color(color));
         }
         let t_end = load.series.iter().flat_map(|s| s.x.last().copied()).fold(0.0, f64::max);
-        load.series
-            .push(Series::new("F_z,threshold", vec![0.0, t_end], vec![1000.0, 1000.0]).dashed().color("#333333"));
+        let fz = crate::robust::manoeuvres::FZ_THRESHOLD;
+        load.series.push(Series::new("F_z,threshold", vec![0.0, t_end], vec![fz, fz]).dashed().color("#333333"));
         let title = format!("{} on {}: {} runs, {failed} failed", k.name().to_uppercase(), study.scenario, runs.len());
         let svg = figure(&title, &[traj, load], 1, 1100.0, 340.0);
         let name = format!("figure-{}", k.name());
-        super::study::write_atomic(out, &[(&format!("{name}.svg"), svg.clone().into_bytes())])?;
-        crate::report::png::write_png(&svg, &out.join(format!("{name}.png")))?;
+        let png = crate::report::png::svg_to_png(&svg, 1.0)?;
+        super::study::write_atomic(out, &[(&format!("{name}.svg"), svg.into_bytes()), (&format!("{name}.png"), png)])?;
     }
     Ok(())
 }

@@ -285,7 +285,7 @@ pub(crate) fn setup(args: &RunArgs) -> Result<Setup> {
     }
     if kind == ControllerKind::Robust {
         // Ch. 7 counts a plant load below F_z,threshold as a soft lift-off (Sec. 7.2).
-        cfg.soft_load = args.fz_threshold.unwrap_or(1000.0);
+        cfg.soft_load = args.fz_threshold.unwrap_or(crate::robust::manoeuvres::FZ_THRESHOLD);
     }
     let controller: Box<dyn Controller> = match kind {
         ControllerKind::ConstantSpeed => Box::new(constant_speed_controller(args, &cfg, &limits)?),

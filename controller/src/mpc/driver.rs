@@ -88,7 +88,7 @@ pub struct DriverSettings {
     #[serde(default = "yes")]
     pub skip_bounded: bool,
     /// Where every OCP of a sequence set ends without a plan under the interior point, solve
-    /// the set again with the SQP (from the same guesses) before the step falls back to a
+    /// the set again with the SQP (from the same starts) before the step falls back to a
     /// smaller margin or the fail-safe. The interior point can stall far from feasibility,
     /// its steps cut short by the fraction to the boundary, and call an OCP infeasible that
     /// the SQP's elastic mode solves; this costs SQP solves only on the steps that would
@@ -466,29 +466,27 @@ impl<F: Formulation> Nlmpc<F> {
             return (None, Vec::new());
         }
         let nlp = &self.settings.nlp;
-        let (best, infeasible) = self.solve_jobs(t, state, sr, &jobs, nlp, false, log);
+        let (best, infeasible) = self.solve_jobs(&ctx, sr, &jobs, nlp, false, log);
         if best.is_some() || !self.settings.sqp_rescue || nlp.solver != crate::nlp::NlpSolverKind::Ipm {
             return (best, infeasible);
         }
         let sqp = NlpSettings { solver: crate::nlp::NlpSolverKind::Sqp, ..nlp.clone() };
-        let (best, more) = self.solve_jobs(t, state, sr, &jobs, &sqp, true, log);
+        let (best, more) = self.solve_jobs(&ctx, sr, &jobs, &sqp, true, log);
         (best, infeasible.into_iter().chain(more).collect())
     }
 
     /// [`Self::solve_sequences`]'s solves of `jobs` with the solver of `nlp` (recorded as
     /// [`SolveStart::SqpRescue`] with `rescue`).
-    #[allow(clippy::too_many_arguments)]
     fn solve_jobs(
         &self,
-        t: f64,
-        state: &VehicleState,
+        ctx: &StepContext,
         sr: &SafeRegion,
         jobs: &[Job<F::Variant>],
         nlp: &NlpSettings,
         rescue: bool,
         log: &mut StepLog,
     ) -> (Option<Solved>, Vec<Solved>) {
-        let ctx = StepContext { t, state, previous: self.previous.as_ref() };
+        let (t, state) = (ctx.t, ctx.state);
         let threads = if self.settings.threads == 0 {
             std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
         } else {
@@ -501,7 +499,7 @@ impl<F: Formulation> Nlmpc<F> {
                     return f64::NEG_INFINITY;
                 }
                 let regions: Vec<_> = j.sequence.regions.iter().map(|&ri| &sr.regions[ri]).collect();
-                self.formulation.objective_lower_bound(&ctx, &regions, &j.variant)
+                self.formulation.objective_lower_bound(ctx, &regions, &j.variant)
             })
             .collect();
         let mut order: Vec<usize> = (0..jobs.len()).collect();
@@ -520,7 +518,7 @@ impl<F: Formulation> Nlmpc<F> {
                     } else {
                         // A solver that panics (a bug) loses its OCP, not the run.
                         let solve = std::panic::AssertUnwindSafe(|| self.solve_one(t, state, sr, &jobs[i], nlp));
-                        let r = std::panic::catch_unwind(solve).unwrap_or_else(|p| {
+                        let mut r = std::panic::catch_unwind(solve).unwrap_or_else(|p| {
                             let why = p
                                 .downcast_ref::<&str>()
                                 .map(|s| s.to_string())
@@ -529,7 +527,6 @@ impl<F: Formulation> Nlmpc<F> {
                             log::error!("t = {t:.2} s: the OCP's solver panicked: {why}");
                             self.not_solved(t, &jobs[i], format!("the solver panicked: {why}"))
                         });
-                        let mut r = r;
                         if rescue {
                             r.record.start = SolveStart::SqpRescue;
                         }

@@ -75,7 +75,7 @@ pub enum SolveStart {
     /// The warm solve failed and the OCP was solved again from the formulation's guess (the
     /// record's iterations and time are both solves').
     WarmThenCold,
-    /// The SQP's solve, from the formulation's guess, of an OCP the interior point left
+    /// The SQP's solve, from the interior point's start, of an OCP the interior point left
     /// without a plan on a step where no OCP gave one ([`driver::DriverSettings::sqp_rescue`]).
     SqpRescue,
 }

@@ -5,9 +5,6 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
-/// Families the figures ask for (`font-family` of `report::svg`).
-const FIGURE_FAMILIES: [&str; 2] = ["DejaVu Sans", "Arial"];
-
 /// The system fonts, with the files of the figures' families read into memory once: a face
 /// whose source is a file is read again for every glyph drawn (the outline, then the colour,
 /// bitmap and SVG tables), which took a tenth of a short `agv run`.
@@ -18,7 +15,7 @@ fn fonts() -> Arc<resvg::usvg::fontdb::Database> {
         let mut system = Database::new();
         system.load_system_fonts();
         let wanted = |f: &resvg::usvg::fontdb::FaceInfo| {
-            f.families.iter().any(|(name, _)| FIGURE_FAMILIES.contains(&name.as_str()))
+            f.families.iter().any(|(name, _)| super::svg::FONT_FAMILIES.contains(&name.as_str()))
         };
         let mut files: Vec<std::path::PathBuf> = system
             .faces()

@@ -51,6 +51,17 @@ pub struct Panel {
     pub view: Option<(f64, f64, f64, f64)>,
 }
 
+/// The figures' font families, in order of preference (the PNG writer loads these).
+pub const FONT_FAMILIES: [&str; 2] = ["DejaVu Sans", "Arial"];
+
+/// The opening tag of a `w` x `h` figure document with its background.
+pub fn open_document(w: f64, h: f64) -> String {
+    format!(
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="{}, sans-serif"><rect width="100%" height="100%" fill="#fafafa"/>"##,
+        FONT_FAMILIES.join(", ")
+    )
+}
+
 const COLORS: [&str; 10] =
     ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"];
 
@@ -196,7 +207,7 @@ fn draw_panel(out: &mut String, panel: &Panel, ox: f64, oy: f64, w: f64, h: f64,
         oy + mt + 0.5 * ph,
         esc(&panel.y_label)
     );
-    // Clip ids unique in the process, so that figures can be composed into one document.
+    // Clip ids unique in the document: the figure's tag and the panel's index (`figure_tagged`).
     let _ = writeln!(
         out,
         r#"<clipPath id="clip{id}"><rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}"/></clipPath><g clip-path="url(#clip{id})">"#,
@@ -284,10 +295,7 @@ pub fn figure_tagged(title: &str, panels: &[Panel], cols: usize, w: f64, h: f64,
     let rows = panels.len().div_ceil(cols).max(1);
     let (fw, fh) = (w * cols as f64, h * rows as f64 + 30.0);
     let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{fw:.0}" height="{fh:.0}" viewBox="0 0 {fw:.0} {fh:.0}" font-family="DejaVu Sans, Arial, sans-serif"><rect width="100%" height="100%" fill="#fafafa"/>"##
-    );
+    let _ = writeln!(out, "{}", open_document(fw, fh));
     let _ = writeln!(
         out,
         r#"<text x="{:.1}" y="20" font-size="15" font-weight="bold" text-anchor="middle">{}</text>"#,

@@ -4,7 +4,7 @@
 //! drawn across the whole figure width above the time series; a course that runs mostly
 //! along y keeps the tall left column beside them.
 
-use super::svg::{figure_tagged, Panel};
+use super::svg::{figure_tagged, open_document, Panel};
 
 /// Axis-aligned bounds (x0, x1, y0, y1) in metres.
 pub type Bounds = (f64, f64, f64, f64);
@@ -102,17 +102,12 @@ pub fn layout_for(view: Bounds) -> Layout {
 pub fn run_layout(title: &str, traj: &Panel, series: &[Panel]) -> String {
     let layout = traj.view.map(layout_for).unwrap_or(Layout::TALL);
     let body = |svg: &str| svg.lines().skip(1).collect::<Vec<_>>().join("\n").replace("</svg>", "");
-    let open = |w: f64, h: f64| {
-        format!(
-            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="DejaVu Sans, Arial, sans-serif"><rect width="100%" height="100%" fill="#fafafa"/>"##
-        )
-    };
     let top = figure_tagged(title, std::slice::from_ref(traj), 1, layout.w, layout.h, "t");
     if layout.wide {
         // The time series in one row below; their figure's empty title row overlaps the gap.
         let below = figure_tagged("", series, series.len().max(1), FIG_W / series.len().max(1) as f64, 300.0, "s");
         let y = layout.h + 10.0;
-        let mut out = open(FIG_W, y + 330.0);
+        let mut out = open_document(FIG_W, y + 330.0);
         out.push_str(&format!(
             "<g>{}</g><g transform=\"translate(0,{y:.0})\">{}</g></svg>\n",
             body(&top),
@@ -122,7 +117,7 @@ pub fn run_layout(title: &str, traj: &Panel, series: &[Panel]) -> String {
     } else {
         // The time series in one column beside; more than three (pedal mode) lengthen the page.
         let right = figure_tagged("", series, 1, FIG_W - layout.w, 300.0, "s");
-        let mut out = open(FIG_W, (300.0 * series.len() as f64 + 30.0).max(930.0));
+        let mut out = open_document(FIG_W, (300.0 * series.len() as f64 + 30.0).max(930.0));
         out.push_str(&format!(
             "<g>{}</g><g transform=\"translate({:.0},0)\">{}</g></svg>\n",
             body(&top),
