@@ -389,24 +389,9 @@ pub(crate) fn robust_controller(
     cfg: &closed_loop::RunConfig,
     limits: &Limits,
 ) -> Result<crate::mpc::Nlmpc<crate::mpc::robust::Robust>> {
-    let mut base = variable_speed_config(args, cfg, limits)?;
-    // The worst-case sets take the place of the Ch. 6 prediction margin: the robust
-    // formulations plan to F_z,threshold itself, the thesis's (7.16)-(7.17), unless asked
-    // (docs/results/robustness.md: with the 500 N margin MPC4 failed 2 of the 50 LHD plants,
-    // without it none).
-    if args.fz_margin.is_none() {
-        base.ocp.fz_margin = 0.0;
-    }
-    // The SQP solves again where the interior point leaves a step without a plan
-    // (`DriverSettings::sqp_rescue`), and the fall-back margins start at 0.9 and 0.8 l_SM
-    // (`graded_margins`), unless asked otherwise.
-    if args.sqp_rescue.is_none() {
-        base.driver.sqp_rescue = true;
-    }
-    if args.fallback_margins.is_none() {
-        let lsm = cfg.scenario.params.safety_margin;
-        base.driver.reduced_margins = crate::mpc::driver::graded_margins(lsm, &base.driver.reduced_margins);
-    }
+    // The robust controller's own defaults (`robust::Config::base_for_scenario`), then the flags.
+    let defaults = crate::mpc::robust::Config::base_for_scenario(&cfg.scenario, cfg.lidar_range, limits);
+    let base = variable_speed_flags(args, cfg, limits, defaults)?;
     let mut rs = crate::mpc::robust::RobustSettings::thesis(args.formulation);
     if let Some(s) = args.traj_set {
         rs.traj_set = s;
@@ -454,6 +439,17 @@ fn variable_speed_config(
     cfg: &closed_loop::RunConfig,
     limits: &Limits,
 ) -> Result<variable_speed::Config> {
+    let base = variable_speed::Config::for_scenario(&cfg.scenario, cfg.lidar_range, limits);
+    variable_speed_flags(args, cfg, limits, base)
+}
+
+/// `base` with the variable-speed controller's flags applied.
+fn variable_speed_flags(
+    args: &RunArgs,
+    cfg: &closed_loop::RunConfig,
+    limits: &Limits,
+    mut mpc: variable_speed::Config,
+) -> Result<variable_speed::Config> {
     checks::variable_speed(cfg.speed, "start speed")?;
     for (set, flag) in [
         (args.weights.is_some(), "--weights"),
@@ -463,7 +459,6 @@ fn variable_speed_config(
     ] {
         anyhow::ensure!(!set, "{flag} is a setting of the constant-speed controller");
     }
-    let mut mpc = variable_speed::Config::for_scenario(&cfg.scenario, cfg.lidar_range, limits);
     if let Some(u) = args.u_threshold {
         mpc.ocp.u_threshold = checks::variable_speed(u, "--u-threshold")?;
     }

@@ -59,6 +59,27 @@ pub struct Config {
 }
 
 impl Config {
+    /// The Ch. 6 configuration for `scenario` with what the robust formulations change:
+    /// - no prediction margin on F_z,threshold: the worst-case sets take its place, the
+    ///   thesis's (7.16)-(7.17) (with the 500 N margin MPC4 failed 2 of the 50 LHD plants);
+    /// - the SQP solves again where the interior point leaves a step without a plan
+    ///   ([`super::driver::DriverSettings::sqp_rescue`]);
+    /// - fall-back margins from 0.9 and 0.8 l_SM ([`super::driver::graded_margins`]).
+    ///
+    /// (docs/results/robustness.md for each.)
+    pub fn base_for_scenario(
+        scenario: &Scenario,
+        r_lidar: f64,
+        limits: &crate::characterize::Limits,
+    ) -> variable_speed::Config {
+        let mut base = variable_speed::Config::for_scenario(scenario, r_lidar, limits);
+        base.ocp.fz_margin = 0.0;
+        base.driver.sqp_rescue = true;
+        let lsm = scenario.params.safety_margin;
+        base.driver.reduced_margins = super::driver::graded_margins(lsm, &base.driver.reduced_margins);
+        base
+    }
+
     /// The controller for `scenario` with LIDAR range `r_lidar`.
     pub fn controller(&self, scenario: &Scenario, r_lidar: f64) -> Nlmpc<Robust> {
         let base = VariableSpeed { settings: self.base.ocp.clone(), target: scenario.target_point(), r_lidar };
