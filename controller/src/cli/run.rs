@@ -108,6 +108,10 @@ pub struct RunArgs {
     /// acceptable step (on), or end such an OCP `Infeasible` (off) [default: off in the MPC].
     #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
     pub ipm_restoration: Option<bool>,
+    /// The interior point ends an OCP `Infeasible` after this many iterations in a row whose
+    /// steps only served a violation that barely decreased [default: 8 in the MPC]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub ipm_infeasible_iter: Option<u32>,
     /// With the interior point: where no OCP of a step's sequences gives a plan, solve them
     /// again with the SQP before falling back (on), or not (off) [default: on for the robust
     /// controller, off for the others].
@@ -217,9 +221,26 @@ T_e from 0.01 s to T_p,max; target box in (0, 5] m.";
 
 /// What `agv run`'s flags set up: an NLMPC run, or the exhaustive-search controller's
 /// (which `study::run_exhaustive` runs).
-pub(crate) enum Setup {
+pub enum Setup {
     Mpc(Box<closed_loop::RunConfig>, Box<dyn Controller>),
     Exhaustive(Box<Scenario>, Box<Limits>),
+}
+
+impl RunArgs {
+    /// `agv run`'s flags (without the program and subcommand names) parsed as the CLI parses
+    /// them: for benchmarks and tests that run a closed loop exactly as `agv run` would.
+    pub fn from_flags<I, S>(flags: I) -> Result<Self>
+    where
+        I: IntoIterator<Item = S>,
+        S: Into<std::ffi::OsString> + Clone,
+    {
+        use clap::Parser;
+        let argv = ["agv", "run"].into_iter().map(std::ffi::OsString::from).chain(flags.into_iter().map(Into::into));
+        match super::Cli::try_parse_from(argv)?.command {
+            super::Command::Run(args) => Ok(args),
+            other => anyhow::bail!("not `agv run`: {other:?}"),
+        }
+    }
 }
 
 /// Run `agv run`; the exit status of its outcome ([`exit_code`]).
@@ -239,7 +260,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
 
 /// The scenario, the run's configuration and the controller of `agv run`'s flags, every
 /// setting checked (before any FMU is opened).
-pub(crate) fn setup(args: &RunArgs) -> Result<Setup> {
+pub fn setup(args: &RunArgs) -> Result<Setup> {
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.lidar_seed {
         scenario.lidar.seed = seed;
@@ -503,6 +524,9 @@ fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()
     }
     if let Some(r) = args.ipm_restoration {
         d.nlp.ipm.restoration = r;
+    }
+    if let Some(n) = args.ipm_infeasible_iter {
+        d.nlp.ipm.infeasible_iter = n as usize;
     }
     if let Some(r) = args.sqp_rescue {
         d.sqp_rescue = r;
