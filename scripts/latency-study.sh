@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The delay-aware closed loop against the paused one: Chapter 5 test cases 1-3 (test case 1
-# at 20 m/s) and Chapter 6 test cases 1-2 (variable speed, pedal mode) over LIDAR seeds, once
+# at 20 m/s) and Chapter 6 test cases 1-3 (variable speed, pedal mode) over LIDAR seeds, once
 # with the plant paused while the controller plans and once per latency given (`agv run
 # --latency`). Writes results/latency/<mode>/<case>-seed<N>/ and prints one table row per
 # case and mode: the outcomes over the seeds, the steps that missed their deadline and the
@@ -28,6 +28,7 @@ cases=(
   "ch5-tc3-15ms|--scenario ch5-tc3 --speed 15 --horizon-max 3.0 --execution 0.3"
   "ch6-tc1-variable|--scenario ch6-tc1 --controller variable-speed"
   "ch6-tc2-variable|--scenario ch6-tc2 --controller variable-speed"
+  "ch6-tc3-variable|--scenario ch6-tc3 --controller variable-speed"
 )
 for mode in paused "${latencies[@]}"; do
   for seed in $seeds; do
