@@ -327,8 +327,12 @@ impl VariableSpeed {
 
     /// Way points of the guess through the sequence: the centroids of the regions after the
     /// start region, and the end: the target (box) or the middle of the terminal region's
-    /// widest opening, which lies near the range arc (6.32).
-    fn way_points(&self, seq: &[&Region], in_box: bool) -> Vec<(f64, f64)> {
+    /// widest opening, which lies near the range arc (6.32). Only points ahead of the start
+    /// (`pose`: x, y, psi) are kept; where none is, the guess runs straight ahead in the
+    /// terminal region ([`ahead_in`]). (With a latency the plan starts from a predicted state
+    /// metres past the scan's pose, beyond the centroid of a lone start region: a guess back
+    /// to it made every OCP of such a step end `Infeasible`.)
+    fn way_points(&self, seq: &[&Region], in_box: bool, pose: (f64, f64, f64)) -> Vec<(f64, f64)> {
         let centroid = |r: &Region| vertex_mean(&r.vertices.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>());
         let mut way: Vec<(f64, f64)> = seq.iter().skip(1).map(|r| centroid(r)).collect();
         let last = seq[seq.len() - 1];
@@ -352,11 +356,34 @@ impl VariableSpeed {
             }
             way.push(e);
         }
+        let (px, py, psi) = pose;
+        let (hx, hy) = (psi.cos(), psi.sin());
+        way.retain(|w| (w.0 - px) * hx + (w.1 - py) * hy >= AHEAD_MIN);
         if way.is_empty() {
-            way.push(centroid(last));
+            let c = centroid(last);
+            way.push(if (c.0 - px) * hx + (c.1 - py) * hy >= AHEAD_MIN { c } else { ahead_in(last, pose) });
         }
         way
     }
+}
+
+/// Smallest distance ahead of the start [m], along its heading, of a way point of the guess.
+const AHEAD_MIN: f64 = 1.0;
+
+/// A point straight ahead of `pose` in the convex `region`: 90 % of the way to where the
+/// heading's ray leaves it, at least [`AHEAD_MIN`] ahead.
+fn ahead_in(region: &Region, (px, py, psi): (f64, f64, f64)) -> (f64, f64) {
+    let (hx, hy) = (psi.cos(), psi.sin());
+    let exit = region
+        .halfplanes
+        .iter()
+        .filter_map(|h| {
+            let rate = h.a * hx + h.b * hy;
+            (rate > 1e-9).then(|| (h.c - h.a * px - h.b * py) / rate)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let d = if exit.is_finite() { (0.9 * exit).max(AHEAD_MIN) } else { AHEAD_MIN };
+    (px + d * hx, py + d * hy)
 }
 
 impl Formulation for VariableSpeed {
@@ -449,7 +476,7 @@ impl Formulation for VariableSpeed {
         }
         let tmin = if variant.in_box { s.horizon_min_in_box } else { s.horizon_min };
         let ocp = Ocp::new(model, phases).initial_state(&x0).horizon(tmin, s.horizon_max);
-        let way = self.way_points(seq, variant.in_box);
+        let way = self.way_points(seq, variant.in_box, (st.x, st.y, st.psi));
         let length: f64 = std::iter::once((st.x, st.y))
             .chain(way.iter().copied())
             .collect::<Vec<_>>()
@@ -577,5 +604,29 @@ mod tests {
         // The target's box keeps the printed end speed.
         let (ocp, _) = f.ocp(&ctx, &[&near], &Terminal { in_box: true });
         assert_eq!((ocp.model.lidar_range, ocp.model.u_threshold), (None, s.u_threshold));
+    }
+
+    /// A lone region closed by an obstacle face (no opening), the truck past its centroid (a
+    /// plan from a state predicted over a latency): the guess runs ahead, never back to the
+    /// centroid.
+    #[test]
+    fn the_guess_runs_ahead_of_the_start_where_the_region_centroid_is_behind() {
+        let f = formulation();
+        let v = vec![P2::new(-5.0, 0.0), P2::new(5.0, 0.0), P2::new(5.0, 30.0), P2::new(-5.0, 30.0)];
+        let k = vec![EdgeKind::Base, EdgeKind::Obstacle, EdgeKind::Obstacle, EdgeKind::Obstacle];
+        let closed = Region::new(0, v, k, None);
+        let north = std::f64::consts::FRAC_PI_2;
+        // Before the centroid (0, 15): the centroid.
+        assert_eq!(f.way_points(&[&closed], false, (0.0, 5.0, north)), vec![(0.0, 15.0)]);
+        // Past it: 90 % of the way to the face at y = 30, straight ahead.
+        let way = f.way_points(&[&closed], false, (0.0, 20.0, north));
+        assert_eq!(way.len(), 1);
+        assert!(way[0].0.abs() < 1e-9 && (way[0].1 - 29.0).abs() < 1e-9, "{way:?}");
+        // So the guess's path never goes back.
+        let st = VehicleState { y: 20.0, psi: north, u: 15.0, ..Default::default() };
+        let ctx = StepContext { t: 0.0, state: &st, previous: None };
+        let (_, guess) = f.ocp(&ctx, &[&closed], &Terminal { in_box: false });
+        let Guess::Trajectory { x, .. } = guess else { panic!("a trajectory guess") };
+        assert!(x.windows(2).all(|w| w[1][1] >= w[0][1] - 1e-9), "the guess turns back");
     }
 }
