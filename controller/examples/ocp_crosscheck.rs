@@ -229,9 +229,21 @@ fn main() -> Result<()> {
     let mut repeats = 20usize;
     // The SQP with its defaults (its QPs are solved to 1e-8, so complementarity is tight
     // anyway); the interior-point method with complementarity and stationarity at 1e-8, since
-    // its objective is off by about the final barrier parameter times the bound count.
+    // its objective is off by about the final barrier parameter times the bound count, and
+    // IPOPT's acceptable test (overall error 1e-6 held for 15 iterations, 3000 iterations at
+    // most) instead of the looser 1e-4 of the default: at 1e-4 it stopped on Ch. 6 (1 x 8)
+    // 1.1e-4 above the optimum, creeping along a direction of negative curvature
+    // (docs/results/realtime.md, section 6).
     let mut settings = SqpSettings::default();
-    let mut ipm = IpmSettings { tol_stationarity: 1e-8, tol_complementarity: 1e-8, ..IpmSettings::default() };
+    let mut ipm = IpmSettings {
+        tol_stationarity: 1e-8,
+        tol_complementarity: 1e-8,
+        acceptable_stationarity: 1e-6,
+        acceptable_complementarity: 1e-6,
+        acceptable_iter: 15,
+        max_iter: 3000,
+        ..IpmSettings::default()
+    };
     // AGV_IPM_MU_STRATEGY=monotone|adaptive (AGV_IPM_MU_STRATEGY_WARM for the warm re-solves) and
     // AGV_IPM_SAFEGUARD override the barrier update.
     match std::env::var("AGV_IPM_MU_STRATEGY").as_deref() {
