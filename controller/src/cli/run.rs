@@ -152,7 +152,8 @@ pub struct RunArgs {
     pub fz_margin: Option<f64>,
     /// Start every OCP from the previous step's plan shifted by the time since then and mapped
     /// onto its sequence (on), or from the formulation's guess (off); a warm solve that fails
-    /// is solved again cold.
+    /// is solved again cold [default: on for the variable-speed controllers, off for the
+    /// constant-speed one].
     #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
     pub warm_start: Option<bool>,
     /// Skip the OCPs whose objective's lower bound cannot beat the best objective already
@@ -608,6 +609,17 @@ mod tests {
         assert_eq!(driver(&["--scenario", "ch7"])["sqp_rescue"], true);
         assert_eq!(driver(&["--scenario", "ch7", "--sqp-rescue", "off"])["sqp_rescue"], false);
         assert_eq!(driver(&["--scenario", "ch7", "--controller", "variable-speed"])["sqp_rescue"], false);
+    }
+
+    /// The variable-speed controller warm starts its OCPs; the robust one and the
+    /// constant-speed one start cold; the flag overrides each.
+    #[test]
+    fn the_variable_speed_controller_warm_starts_unless_told() {
+        assert_eq!(driver(&["--scenario", "ch6-tc2"])["warm_start"], true);
+        assert_eq!(driver(&["--scenario", "ch6-tc2", "--warm-start", "off"])["warm_start"], false);
+        assert_eq!(driver(&["--scenario", "ch7"])["warm_start"], false);
+        assert_eq!(driver(&["--scenario", "ch5-tc1"])["warm_start"], false);
+        assert_eq!(driver(&["--scenario", "ch5-tc1", "--warm-start", "on"])["warm_start"], true);
     }
 
     #[test]

@@ -75,6 +75,10 @@ impl Config {
         let mut base = variable_speed::Config::for_scenario(scenario, r_lidar, limits);
         base.ocp.fz_margin = 0.0;
         base.driver.sqp_rescue = true;
+        // Cold starts: with the variable-speed warm start the worst-case table (S0-S6) lost
+        // MPC4's clean sheet (a soft lift-off on S2) and turned two MPC0 failures into wheel
+        // lift-offs (docs/results/realtime.md, section 0).
+        base.driver.warm_start = false;
         let lsm = scenario.params.safety_margin;
         base.driver.reduced_margins = super::driver::graded_margins(lsm, &base.driver.reduced_margins);
         base

@@ -219,12 +219,14 @@ pub struct Config {
 
 impl Config {
     /// Table 6.1 and Sec. 6.3: T_e = 0.5 s, commands every 0.05 s; the NLP settings of
-    /// [`super::driver::mpc_nlp_settings`].
+    /// [`super::driver::mpc_nlp_settings`]; OCPs warm started from the previous step's plans
+    /// (over Ch. 6 test cases 1-3, seeds 1-5: the same 15 successes, test cases 1 and 2 1.5x
+    /// faster, test case 3 0.9x; docs/results/realtime.md, section 0).
     pub fn thesis(r_lidar: f64, u_threshold: f64, limits: &Limits) -> Self {
         let nlp = super::driver::mpc_nlp_settings();
         Self {
             ocp: Settings::thesis(r_lidar, u_threshold, limits),
-            driver: DriverSettings { execution: 0.5, sample: 0.05, nlp, ..DriverSettings::default() },
+            driver: DriverSettings { execution: 0.5, sample: 0.05, nlp, warm_start: true, ..DriverSettings::default() },
         }
     }
 
