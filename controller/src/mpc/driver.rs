@@ -75,7 +75,8 @@ pub struct DriverSettings {
     /// Start every OCP from a plan of the previous step shifted by the time since then and
     /// mapped onto its sequence's phases ([`super::warm`]): of the previous step's solved plans
     /// the one whose mapping is nearest feasibility. A warm solve that fails is solved again
-    /// from the formulation's guess (recorded as [`SolveStart::WarmThenCold`]).
+    /// from the formulation's guess (recorded as [`SolveStart::WarmThenCold`]). Default off;
+    /// on in the variable-speed controller (`variable_speed::Config::thesis`).
     #[serde(default)]
     pub warm_start: bool,
     /// Solve a warm start that ended `Infeasible` again cold too (default off: other failures
