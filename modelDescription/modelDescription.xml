@@ -741,7 +741,7 @@
       <Real unit="Pa" start="10000.0"/>
     </ScalarVariable>
     <!-- 160 -->
-    <ScalarVariable name="brake_omega_eps" valueReference="295" causality="parameter" variability="fixed" description="Wheel speed below which brake (and torque-mode braking) torque fades linearly to zero [rad/s]: a brake opposes spin and never drives a wheel backwards.">
+    <ScalarVariable name="brake_omega_eps" valueReference="295" causality="parameter" variability="fixed" description="Wheel speed below which the rolling-resistance torque fades linearly to zero [rad/s], so that it never drives a wheel backwards. (The brake holds a wheel at rest instead: static friction up to its capacity.)">
       <Real unit="rad/s" start="0.5"/>
     </ScalarVariable>
     <!-- 161 -->

@@ -117,6 +117,12 @@ pub struct CornerForces {
     pub torque: [f64; 4],
 }
 
+/// Rolling-resistance torque of a wheel under load `fz` spinning at `omega` [N m]: f_roll F_z
+/// R_t against the spin, faded linearly to zero within `brake_omega_eps` of rest.
+pub fn rolling_resistance(p: &Params, fz: f64, omega: f64) -> f64 {
+    p.f_roll * fz * p.R_t * (omega / p.brake_omega_eps).clamp(-1.0, 1.0)
+}
+
 /// Height of each wheel centre above the road [m].
 pub fn wheel_centre_heights(g: &Geometry, s: &BodyState) -> [f64; 4] {
     let (sp, cp) = s.phi.sin_cos();
@@ -249,7 +255,7 @@ pub fn rates(
         // Eq. 2.13: unsprung vertical, u_u = U and v_u = V.
         d.w_u[i] = (fbz[i] - f_dz[i] - f_s[i]) / p.M_u - p.g * cp * ct - s.p * s.v + s.q * s.u;
         // Eq. 2.15 with rolling resistance.
-        let rr = p.f_roll * f.fz[i] * p.R_t * (s.omega[i] / p.brake_omega_eps).clamp(-1.0, 1.0);
+        let rr = rolling_resistance(p, f.fz[i], s.omega[i]);
         d.omega[i] = (f.torque[i] - f.fx_wheel[i] * p.R_t - rr) / p.I_w;
     }
     (d, [a_x, a_y])

@@ -36,11 +36,22 @@ pub fn brake_torque(p: &Params, volume: f64) -> f64 {
     (p.brake_K_b * (wheel_cylinder_pressure(p, volume) - p.brake_P_po)).max(0.0)
 }
 
-/// Torque of a friction brake of capacity `capacity` on a wheel spinning at `omega`: it
-/// opposes the spin and fades linearly to zero within `brake_omega_eps`, so it never drives
-/// the wheel backwards.
-pub fn opposing(p: &Params, capacity: f64, omega: f64) -> f64 {
-    -capacity * (omega / p.brake_omega_eps).clamp(-1.0, 1.0)
+/// Time constant [s] in which a brake that can hold a wheel brings it to rest: numerical,
+/// four RK4 substeps of the default 5 ms `integrator_step`, so the held wheel's ODE stays
+/// stable for the co-simulation step and smooth for Model Exchange.
+pub const HOLD_TIME: f64 = 0.02;
+
+/// Torque of a friction brake of capacity `capacity` on a wheel of `inertia` spinning at
+/// `omega` under the other torques on it, `other` (drive, tire, rolling resistance): the
+/// torque that stops the wheel within [`HOLD_TIME`], at most the capacity either way. A
+/// spinning wheel gets the full capacity against its spin (kinetic friction, as eq. 2.28
+/// gives it); a wheel the brake can hold is held at rest (static friction), so a braked
+/// truck stands still. (A friction law that fades to zero at zero spin instead lets any
+/// drive torque below the capacity turn the wheel: an idling truck under a full brake
+/// crept at 7.8 mm/s.)
+pub fn opposing(capacity: f64, omega: f64, other: f64, inertia: f64) -> f64 {
+    let capacity = capacity.max(0.0);
+    (-(other + inertia * omega / HOLD_TIME)).clamp(-capacity, capacity)
 }
 
 #[cfg(test)]
@@ -68,11 +79,22 @@ mod tests {
         assert!((tb - 1534.0).abs() < 20.0, "{tb}");
     }
 
+    /// Spinning: the full capacity against the spin. At rest under a torque the brake can
+    /// hold: exactly that torque back (no creep). Under more than the capacity: the capacity.
     #[test]
-    fn brake_never_drives_backwards() {
-        let p = Params::default();
-        assert!(opposing(&p, 1000.0, 3.0) < 0.0);
-        assert!(opposing(&p, 1000.0, -3.0) > 0.0);
-        assert_eq!(opposing(&p, 1000.0, 0.0), 0.0);
+    fn brake_opposes_spin_and_holds_a_wheel_at_rest() {
+        let i_w = Params::default().I_w;
+        assert_eq!(opposing(1000.0, 3.0, 0.0, i_w), -1000.0);
+        assert_eq!(opposing(1000.0, -3.0, 0.0, i_w), 1000.0);
+        assert_eq!(opposing(1000.0, 0.0, 0.0, i_w), 0.0);
+        assert_eq!(opposing(1000.0, 0.0, 45.0, i_w), -45.0);
+        assert_eq!(opposing(1000.0, 0.0, -45.0, i_w), 45.0);
+        assert_eq!(opposing(1000.0, 0.0, 1500.0, i_w), -1000.0);
+        // A held wheel's spin decays with HOLD_TIME: d omega / dt = -omega / HOLD_TIME.
+        let (omega, other) = (0.1, 45.0);
+        let t = opposing(1000.0, omega, other, i_w);
+        assert!(((t + other) / i_w + omega / HOLD_TIME).abs() < 1e-9);
+        // No brake, no torque.
+        assert_eq!(opposing(0.0, 3.0, 45.0, i_w), 0.0);
     }
 }

@@ -264,8 +264,9 @@ pub struct Params {
     /// flow is linear in the pressure difference, which keeps the ODE Lipschitz at
     /// equilibrium.
     pub brake_dp_reg: f64,
-    /// Wheel speed below which brake (and torque-mode braking) torque fades linearly to zero
-    /// [rad/s]: a brake opposes spin and never drives a wheel backwards.
+    /// Wheel speed below which the rolling-resistance torque fades linearly to zero [rad/s],
+    /// so that it never drives a wheel backwards. (The brake holds a wheel at rest instead:
+    /// static friction up to its capacity, `brake::opposing`.)
     pub brake_omega_eps: f64,
 
     // --- Numerics -------------------------------------------------------------------

@@ -10,9 +10,9 @@
 //! Integrator: RK4 with equal substeps of at most `integrator_step` (5 ms by default) per
 //! communication step. The fastest modes are the wheel-spin/tire-relaxation oscillation
 //! (about 120 rad/s), the driveshaft/turbine mode (up to about 270 rad/s in fourth gear),
-//! the wheel hop (real eigenvalues down to about -150 1/s) and a braked wheel near
-//! standstill (-T_b / (omega_eps I_w), about -420 1/s). At 5 ms their |lambda h| is 0.6,
-//! 1.35, 0.75 and 2.1, inside RK4's stability region (2.78 on the real axis, 2.83 on the
+//! the wheel hop (real eigenvalues down to about -150 1/s) and a wheel the brake holds near
+//! standstill (-1 / `brake::HOLD_TIME`, -50 1/s). At 5 ms their |lambda h| is 0.6, 1.35, 0.75
+//! and 0.25, inside RK4's stability region (2.78 on the real axis, 2.83 on the
 //! imaginary); the slip-relaxation lengths spare the tire the stiffness of quasi-static slip
 //! at low speed. Going from 5 ms to 2 ms changes a 50 s slalom's final position by less than 1e-8
 //! relative (measured with `cargo run --release -p fmu-plant --example slalom -- 0.002`). A fixed step
@@ -373,7 +373,9 @@ impl Plant {
             f.fx_wheel[i] = tf.fx;
             f.fx[i] = tf.fx * cd - tf.fy * sd;
             f.fy[i] = tf.fx * sd + tf.fy * cd;
-            f.torque[i] = drive_per_wheel + brake::opposing(p, brake_cap + torque_brake_cmd, b.omega[i]);
+            // The brake against the wheel's other torques (eq. 2.15): it holds a wheel at rest.
+            let other = drive_per_wheel - tf.fx * p.R_t - body::rolling_resistance(p, fz[i], b.omega[i]);
+            f.torque[i] = drive_per_wheel + brake::opposing(brake_cap + torque_brake_cmd, b.omega[i], other, p.I_w);
             if want_outputs {
                 out.Fx[i] = tf.fx;
                 out.Fy[i] = tf.fy;

@@ -108,10 +108,27 @@ fn full_brake_from_20_decelerates_about_4_to_4_7_and_stops_without_reversing() {
     let decel = (18.0 - 5.0) / (t_at(5.0) - t_at(18.0));
     println!("mean deceleration 18 -> 5 m/s: {decel} m/s^2");
     assert!((4.0..=4.7).contains(&decel), "deceleration {decel}");
-    let min_u = trace.iter().map(|(_, o)| o.U).fold(f64::INFINITY, f64::min);
-    assert!(min_u > -0.01, "reversed: {min_u}");
-    assert!(trace.last().unwrap().1.U < 0.05, "did not stop: {}", trace.last().unwrap().1.U);
+    // It does not roll back: the held wheels keep the contact patches, and the body only
+    // rocks back on its suspension and tire compliance as it stops (millimetres).
+    let furthest = trace.iter().map(|(_, o)| o.X).fold(f64::NEG_INFINITY, f64::max);
+    let back = furthest - trace.last().unwrap().1.X;
+    println!("rocked back {back} m after the stop");
+    assert!(back < 0.02, "rolled back {back} m");
+    assert!(trace.last().unwrap().1.U.abs() < 1e-3, "did not stop: {}", trace.last().unwrap().1.U);
     assert!(trace.iter().all(|(_, o)| o.omega.iter().all(|w| *w > -0.05)), "a wheel spun backwards");
+}
+
+/// A truck standing in first gear at idle under a fully pressed brake stays where it is (the
+/// brake's static friction holds the idle's creep torque; a friction law that fades to zero
+/// at rest let it creep at 7.8 mm/s).
+#[test]
+fn a_braked_truck_in_gear_at_idle_stands_still() {
+    let mut p = plant(0.0, true);
+    let trace = run(&mut p, 60.0, |_, p| p.inputs.brake = 1.0);
+    let (x0, x1) = (trace[0].1.X, trace.last().unwrap().1.X);
+    println!("moved {} m in 60 s; engine {} rad/s", x1 - x0, trace.last().unwrap().1.engine_speed);
+    assert!(trace.last().unwrap().1.engine_speed > 70.0, "the engine idles in gear");
+    assert!((x1 - x0).abs() < 1e-3, "crept {} m", x1 - x0);
 }
 
 #[test]
