@@ -27,9 +27,9 @@
 //! - 100 state events in a row, each less than 1e-9 s after the one before, stop the run
 //!   with an error (chattering: the solution slides along a discontinuity), not a hang.
 //!
-//! An explicit method: stiff FMUs need small steps (the plant's fastest mode, about
-//! -420 1/s for a braked wheel near standstill, allows about 8 ms; DOPRI5's stability
-//! boundary on the real axis is 3.3).
+//! An explicit method: stiff FMUs need small steps (the plant's fastest real mode, the wheel
+//! hop at about -150 1/s, allows about 20 ms; DOPRI5's stability boundary on the real axis
+//! is 3.3).
 
 use std::path::Path;
 use std::sync::Arc;
