@@ -47,6 +47,10 @@ pub enum InitialSpeed {
     Measured,
 }
 
+/// The least start speed an OCP plans from [m/s]: the prediction model's slip angles need a
+/// rolling truck, so a truck at rest plans as if rolling at 1 m/s.
+pub const CREEP_SPEED: f64 = 1.0;
+
 /// Settings of the variable-speed formulation (Table 6.1, with the plant's characterisation
 /// for the acceleration limits and the load-transfer coefficients).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -126,6 +130,15 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// The lower speed bound of an OCP that starts at `u0` [m/s]: U_min of (6.14), but never
+    /// above the start speed (at least [`CREEP_SPEED`]). The thesis's trucks never fall below
+    /// U_min; ours brake to a stop where no plan is safe, and from rest an OCP held at
+    /// U >= 5 m/s from its first node could never plan the slow way out, so the truck stood
+    /// until the time-out (random fields, docs/results/random-fields.md).
+    pub fn speed_floor(&self, u0: f64) -> f64 {
+        self.u_min.min(u0.max(CREEP_SPEED))
+    }
+
     /// Table 6.1 with R_LIDAR `r_lidar`, U_threshold `u_threshold`, and the acceleration limits
     /// and load-transfer coefficients of `limits`.
     pub fn thesis(r_lidar: f64, u_threshold: f64, limits: &Limits) -> Self {
@@ -302,7 +315,7 @@ impl VariableSpeed {
                 u = h[0];
             }
         }
-        let u = u.clamp(s.u_min, s.u_max);
+        let u = u.clamp(s.speed_floor(st.u), s.u_max);
         let v = s.vehicle();
         let ax = ax.clamp(v.params.ax_min(u), v.params.ax_max(u).max(v.params.ax_min(u)));
         [st.x, st.y, st.psi, u, st.v, st.r, delta.clamp(-s.delta_max, s.delta_max), ax]
@@ -450,7 +463,7 @@ impl Formulation for VariableSpeed {
         model.lidar_range = (!variant.in_box).then_some((depth, s.r_sigma));
         let inf = f64::INFINITY;
         let (dm, ax_lo, ax_hi) = (s.delta_max, -15.0, 15.0);
-        let xl = vec![-inf, -inf, -inf, s.u_min, -inf, -inf, -dm, ax_lo];
+        let xl = vec![-inf, -inf, -inf, s.speed_floor(st.u), -inf, -inf, -dm, ax_lo];
         let xh = vec![inf, inf, inf, s.u_max, inf, inf, dm, ax_hi];
         let (ul, uh) = (vec![-s.rate_max, -s.jerk_max], vec![s.rate_max, s.jerk_max]);
         let x0 = self.initial_state(ctx);
@@ -630,5 +643,21 @@ mod tests {
         let (_, guess) = f.ocp(&ctx, &[&closed], &Terminal { in_box: false });
         let Guess::Trajectory { x, .. } = guess else { panic!("a trajectory guess") };
         assert!(x.windows(2).all(|w| w[1][1] >= w[0][1] - 1e-9), "the guess turns back");
+    }
+
+    /// From rest the OCP plans from the creep speed, not from U_min: its initial node and
+    /// speed bound start at 1 m/s; at speed the bound is (6.14)'s U_min.
+    #[test]
+    fn a_truck_at_rest_plans_from_the_creep_speed() {
+        let f = formulation();
+        let s = &f.settings;
+        assert_eq!(s.speed_floor(0.0), CREEP_SPEED);
+        assert_eq!(s.speed_floor(3.0), 3.0);
+        assert_eq!(s.speed_floor(15.0), s.u_min);
+        let st = VehicleState { psi: std::f64::consts::FRAC_PI_2, u: 0.0, ..Default::default() };
+        let ctx = StepContext { t: 0.0, state: &st, previous: None };
+        let (ocp, _) = f.ocp(&ctx, &[&region(98.0)], &Terminal { in_box: false });
+        assert_eq!(ocp.initial_state[3], Some(CREEP_SPEED));
+        assert!(ocp.phases.iter().all(|p| p.x_lo[3] == CREEP_SPEED));
     }
 }
