@@ -233,7 +233,7 @@ fn main() -> Result<()> {
     // IPOPT's acceptable test (overall error 1e-6 held for 15 iterations, 3000 iterations at
     // most) instead of the looser 1e-4 of the default: at 1e-4 it stopped on Ch. 6 (1 x 8)
     // 1.1e-4 above the optimum, creeping along a direction of negative curvature
-    // (docs/results/realtime.md, section 6).
+    // (docs/results/realtime.md, section 0).
     let mut settings = SqpSettings::default();
     let mut ipm = IpmSettings {
         tol_stationarity: 1e-8,

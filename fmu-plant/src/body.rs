@@ -115,6 +115,8 @@ pub struct CornerForces {
     pub fx_wheel: [f64; 4],
     /// Wheel torque from drive and brake [N m] (eq. 2.15, tau).
     pub torque: [f64; 4],
+    /// Rolling-resistance torque [N m] ([`rolling_resistance`]).
+    pub rolling: [f64; 4],
 }
 
 /// Rolling-resistance torque of a wheel under load `fz` spinning at `omega` [N m]: f_roll F_z
@@ -255,8 +257,7 @@ pub fn rates(
         // Eq. 2.13: unsprung vertical, u_u = U and v_u = V.
         d.w_u[i] = (fbz[i] - f_dz[i] - f_s[i]) / p.M_u - p.g * cp * ct - s.p * s.v + s.q * s.u;
         // Eq. 2.15 with rolling resistance.
-        let rr = rolling_resistance(p, f.fz[i], s.omega[i]);
-        d.omega[i] = (f.torque[i] - f.fx_wheel[i] * p.R_t - rr) / p.I_w;
+        d.omega[i] = (f.torque[i] - f.fx_wheel[i] * p.R_t - f.rolling[i]) / p.I_w;
     }
     (d, [a_x, a_y])
 }

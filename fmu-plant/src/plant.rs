@@ -374,7 +374,8 @@ impl Plant {
             f.fx[i] = tf.fx * cd - tf.fy * sd;
             f.fy[i] = tf.fx * sd + tf.fy * cd;
             // The brake against the wheel's other torques (eq. 2.15): it holds a wheel at rest.
-            let other = drive_per_wheel - tf.fx * p.R_t - body::rolling_resistance(p, fz[i], b.omega[i]);
+            f.rolling[i] = body::rolling_resistance(p, fz[i], b.omega[i]);
+            let other = drive_per_wheel - tf.fx * p.R_t - f.rolling[i];
             f.torque[i] = drive_per_wheel + brake::opposing(brake_cap + torque_brake_cmd, b.omega[i], other, p.I_w);
             if want_outputs {
                 out.Fx[i] = tf.fx;

@@ -19,14 +19,8 @@ use agv::sim::plant::{PlantConfig, PlantFmu};
 use std::path::PathBuf;
 use std::time::Instant;
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn load() -> String {
-    std::fs::read_to_string("/proc/loadavg").map(|s| s.trim().to_string()).unwrap_or_else(|_| "unknown".into())
-}
+mod common;
+use common::{load_average, median};
 
 /// The chosen leaf of a step, to the bit: J, the steering and the predicted path.
 fn leaf(s: &Step) -> (u64, Vec<u64>, Vec<(u64, u64)>) {
@@ -43,7 +37,10 @@ fn main() {
     let fmu = Fmu::open(&path).unwrap_or_else(|e| panic!("{}: {e}; run scripts/build-fmu.sh first", path.display()));
     let limits = Limits::default_hmmwv();
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    println!("fidelity_step: one MPC step per model, {cores} threads, median of the runs; load average {}", load());
+    println!(
+        "fidelity_step: one MPC step per model, {cores} threads, median of the runs; load average {}",
+        load_average()
+    );
     println!("  pruned: median / max [ms], intervals, leaves | full search: median / max [ms], intervals | same leaf");
     for map in ["map-a", "map-c"] {
         let sc = Scenario::load(map).unwrap();
@@ -100,5 +97,5 @@ fn main() {
             );
         }
     }
-    println!("load average after: {}", load());
+    println!("load average after: {}", load_average());
 }

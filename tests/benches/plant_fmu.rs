@@ -11,6 +11,9 @@ use agv::fmu::{Fmu, VarType};
 use std::path::PathBuf;
 use std::time::Instant;
 
+mod common;
+use common::{load_average, median};
+
 const T_END: f64 = 50.0;
 const H: f64 = 0.01;
 
@@ -57,11 +60,6 @@ fn direct() -> (f64, f64) {
     (t0.elapsed().as_secs_f64(), p.outputs().x)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[v.len() / 2]
-}
-
 fn main() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/agv_plant.fmu");
     let fmu = Fmu::open(&path).unwrap_or_else(|e| panic!("{}: {e}; run scripts/build-fmu.sh first", path.display()));
@@ -77,7 +75,10 @@ fn main() {
         xd = y;
     }
     let (mf, md) = (median(tf), median(td));
-    println!("plant_fmu: 50 s sinusoidal steering at 20 m/s, step {H} s, {runs} runs each, interleaved");
+    println!(
+        "plant_fmu: 50 s sinusoidal steering at 20 m/s, step {H} s, {runs} runs each, interleaved; load average {}",
+        load_average()
+    );
     println!(
         "  through the importer: median {:.1} ms ({:.0}x real time; thesis MATLAB 14.17 s, {:.0}x slower)",
         mf * 1e3,

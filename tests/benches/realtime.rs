@@ -13,7 +13,10 @@
 use agv::cli::run::{setup, RunArgs, Setup};
 use agv::fmu::Fmu;
 use agv::sim::closed_loop;
+use common::{load_average, median};
 use std::path::PathBuf;
+
+mod common;
 
 /// A case: name, `agv run` flags, the real-time goal.
 const CASES: [(&str, &str, f64); 4] = [
@@ -23,17 +26,6 @@ const CASES: [(&str, &str, f64); 4] = [
     ("ch6 tc2", "--scenario ch6-tc2 --controller variable-speed", 10.0),
 ];
 const SOLVERS: [&str; 2] = ["ipm", "sqp"];
-
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map_or_else(|_| "unknown".into(), |s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn main() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/agv_plant.fmu");
@@ -71,9 +63,14 @@ fn main() {
     println!("| case | solver | outcomes | x real time per seed | median | goal |");
     println!("|---|---|---|---|---|---|");
     for (name, solver, outcomes, factors, goal) in rows {
-        let m = median(&factors);
+        let m = median(factors.clone());
         let per: Vec<String> = factors.iter().map(|f| format!("{f:.1}")).collect();
-        let met = if m >= goal { "met" } else { "not met" };
-        println!("| {name} | {solver} | {outcomes} | {} | {m:.1} | {goal:.0}x {met} |", per.join(", "));
+        // The goal is the default solver's (the first); the others run beside it for the ratio.
+        let verdict = match (solver == SOLVERS[0], m >= goal) {
+            (true, true) => format!("{goal:.0}x met"),
+            (true, false) => format!("{goal:.0}x NOT met"),
+            (false, _) => "-".into(),
+        };
+        println!("| {name} | {solver} | {outcomes} | {} | {m:.1} | {verdict} |", per.join(", "));
     }
 }

@@ -581,15 +581,8 @@ fn parse_margins(m: &str) -> Result<Vec<f64>> {
 mod tests {
     use super::*;
 
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        run: RunArgs,
-    }
-
     fn driver(argv: &[&str]) -> serde_json::Value {
-        use clap::Parser;
-        let args = Cli::try_parse_from([&["agv-run"], argv].concat()).expect("flags").run;
+        let args = RunArgs::from_flags(argv).expect("flags");
         let Setup::Mpc(_, c) = setup(&args).expect("setup") else { panic!("an MPC") };
         c.settings()["driver"].clone()
     }

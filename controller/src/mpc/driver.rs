@@ -168,7 +168,7 @@ pub fn mpc_nlp_settings() -> NlpSettings {
             restoration: false,
             // Eight stalled iterations, not 15, end an OCP `Infeasible`: over the 30 runs of
             // Ch. 5 and 6 (seeds 1-5) the same outcomes and fail-safe steps, test case 3
-            // 1.6x faster; six cost a Ch. 6 outcome (docs/results/realtime.md, section 6).
+            // 1.6x faster; six cost a Ch. 6 outcome (docs/results/realtime.md, section 0).
             infeasible_iter: 8,
             ..IpmSettings::mpc()
         },

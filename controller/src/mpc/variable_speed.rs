@@ -372,11 +372,11 @@ impl VariableSpeed {
             way.push(e);
         }
         let (px, py, psi) = pose;
-        let (hx, hy) = (psi.cos(), psi.sin());
-        way.retain(|w| (w.0 - px) * hx + (w.1 - py) * hy >= AHEAD_MIN);
+        let ahead = |w: &(f64, f64)| (w.0 - px) * psi.cos() + (w.1 - py) * psi.sin() >= AHEAD_MIN;
+        way.retain(ahead);
         if way.is_empty() {
             let c = centroid(last);
-            way.push(if (c.0 - px) * hx + (c.1 - py) * hy >= AHEAD_MIN { c } else { ahead_in(last, pose) });
+            way.push(if ahead(&c) { c } else { ahead_in(last, pose) });
         }
         way
     }
