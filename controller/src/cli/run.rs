@@ -55,6 +55,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "W_PSI,W_CF,W_DELTA,W_DT")]
     pub weights: Option<String>,
     /// Wall-time budget of one OCP solve [s]; an over-budget solve falls back [default: 1].
+    /// With the exhaustive search (map-a, map-b, map-c): the budget of one search step,
+    /// which then takes the best leaf found so far [default: none].
     #[arg(long)]
     pub solve_budget: Option<f64>,
     /// Largest violation [m] of an infeasible OCP's plan that may be executed when no OCP

@@ -216,6 +216,12 @@ pub struct FidelityArgs {
     /// 1.05].
     #[arg(long)]
     pub reach_factor: Option<f64>,
+    /// Wall-time budget of one search step [s]: when it runs out, the step takes the best
+    /// leaf found so far (recorded as TimeLimit in solves.csv, counted in summary.json's
+    /// search_totals.over_budget). Not deterministic [default: none, every search runs to
+    /// its end].
+    #[arg(long, value_name = "SECONDS")]
+    pub search_budget: Option<f64>,
 }
 
 /// Run `agv study`.
@@ -486,6 +492,7 @@ pub fn run_exhaustive(args: &RunArgs, scenario: Scenario, limits: &Limits) -> Re
         lidar_range: args.lidar_range,
         time_limit: args.time_limit,
         no_drag_load_transfer: args.no_drag_load_transfer,
+        budget: args.solve_budget,
         ..Default::default()
     };
     let (cfg, res) = study::run(&fmu, scenario, model, limits, &o)?;
@@ -583,6 +590,7 @@ fn fidelity(args: FidelityArgs) -> Result<u8> {
         no_drag_load_transfer: args.no_drag_load_transfer,
         no_prune: args.no_prune,
         reach_factor: args.reach_factor,
+        budget: args.search_budget,
         ..Default::default()
     };
     let mut rows = Vec::new();

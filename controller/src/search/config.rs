@@ -41,6 +41,12 @@ pub struct SearchConfig {
     pub target_radius: f64,
     /// Worker threads (each with its own predictor); 0: the available parallelism.
     pub threads: usize,
+    /// Wall-time budget of one search [s]: when it runs out, the search stops and the step
+    /// uses the best complete leaf found so far (the previous step's leaf is visited first),
+    /// or falls back as with no surviving leaf. `None` (the default): every search runs to
+    /// its end, exact and the same on any machine; with a budget the result depends on the
+    /// machine's speed and load.
+    pub budget: Option<f64>,
     /// Branch-and-bound: skip a subtree whose lower bound on J is above the best complete
     /// leaf's J found so far. Exact (the same best leaf as the full search) as long as no
     /// predicted front-centre step is longer than `reach_factor` U_0 dt; on by default.
@@ -75,6 +81,7 @@ impl SearchConfig {
             range_slack: 0.5,
             target_radius: 5.0,
             threads: 0,
+            budget: None,
             prune: true,
             reach_factor: 1.05,
         }
@@ -108,6 +115,9 @@ impl SearchConfig {
         ensure!(self.w_cf >= 0.0, "w_cf = {} must not be negative", self.w_cf);
         ensure!(self.delta_max > 0.0 && self.delta_max < 0.7, "delta_max = {} rad is out of range", self.delta_max);
         ensure!(self.safety_margin >= 0.0, "l_SM = {} m must not be negative", self.safety_margin);
+        if let Some(b) = self.budget {
+            ensure!(b > 0.0 && b.is_finite(), "the search budget {b} s must be positive and finite");
+        }
         ensure!(
             self.reach_factor >= 1.0 && self.reach_factor.is_finite(),
             "the reach factor {} must be at least 1 (the front centre moves at U_0 or faster)",

@@ -48,6 +48,8 @@ pub struct Totals {
     /// The longest predicted front-centre step of any search, over U_0 dt (the bound
     /// assumes at most `reach_factor`).
     pub max_step_ratio: f64,
+    /// Searches stopped by the budget ([`SearchConfig::budget`]).
+    pub over_budget: usize,
 }
 
 impl ExhaustiveSearch {
@@ -153,30 +155,35 @@ impl Controller for ExhaustiveSearch {
         };
         let found = tree::search(&problem, &mut self.workers, &|x, y| safe.contains(x, y));
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
-        let (best, deepest, leaves, nodes, why) = match found {
+        let (best, deepest, leaves, nodes, out_of_time, why) = match found {
             Ok(r) => {
                 let t = &mut self.totals;
                 t.intervals += r.nodes;
                 t.pruned += r.pruned;
                 t.reruns_unpruned += usize::from(r.rerun_unpruned);
                 t.max_step_ratio = t.max_step_ratio.max(r.max_step_ratio);
+                t.over_budget += usize::from(r.out_of_time);
                 log::debug!(
-                    "t = {:.2} s: {} leaves, {} intervals, {} pruned, longest step {:.5} U_0 dt",
+                    "t = {:.2} s: {} leaves, {} intervals, {} pruned, longest step {:.5} U_0 dt{}",
                     obs.t,
                     r.leaves,
                     r.nodes,
                     r.pruned,
-                    r.max_step_ratio
+                    r.max_step_ratio,
+                    if r.out_of_time { ", stopped by the budget" } else { "" }
                 );
-                (r.best, r.deepest, r.leaves, r.nodes, "no leaf survived".to_string())
+                let why = if r.out_of_time { "the budget ran out before a leaf" } else { "no leaf survived" };
+                (r.best, r.deepest, r.leaves, r.nodes, r.out_of_time, why.to_string())
             }
             Err(e) => {
                 log::warn!("t = {:.2} s: the search failed: {e:#}", obs.t);
-                (None, None, 0, 0, format!("the search failed: {e}"))
+                (None, None, 0, 0, false, format!("the search failed: {e}"))
             }
         };
         self.previous_levels = best.as_ref().map(|b| b.levels.clone());
+        // A search the budget stopped is recorded as TimeLimit, with the leaf it used.
         let (status, objective) = match &best {
+            Some(b) if out_of_time => (SolveStatus::Solved(Status::TimeLimit), b.cost),
             Some(b) => (SolveStatus::Solved(Status::Converged), b.cost),
             None => (SolveStatus::NotSolved(why.clone()), f64::NAN),
         };

@@ -30,6 +30,8 @@ pub struct Overrides {
     pub no_prune: bool,
     /// The bound's speed assumption [`SearchConfig::reach_factor`].
     pub reach_factor: Option<f64>,
+    /// Wall-time budget of one search [`SearchConfig::budget`] [s].
+    pub budget: Option<f64>,
 }
 
 /// The run configuration and the controller for `scenario` with `model`.
@@ -54,6 +56,7 @@ pub fn setup(
     s.threads = o.threads.unwrap_or(s.threads);
     s.prune = !o.no_prune;
     s.reach_factor = o.reach_factor.unwrap_or(s.reach_factor);
+    s.budget = o.budget.or(s.budget);
     let c = ExhaustiveSearch::new(s, model, &cfg.scenario, Some(fmu), !o.no_drag_load_transfer)?;
     Ok((cfg, c))
 }

@@ -19,8 +19,9 @@ use super::predictor::Rollout;
 use crate::control::VehicleState;
 use crate::sim::plant::PlantState;
 use anyhow::{anyhow, Result};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
+use std::time::Instant;
 
 /// A branch of the tree: its levels, cost terms and predicted path.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,6 +72,8 @@ pub struct SearchResult {
     /// The search was run again without pruning because a predicted step was longer than
     /// the bound assumes.
     pub rerun_unpruned: bool,
+    /// The budget ran out before the search ended (`best` is the best leaf found by then).
+    pub out_of_time: bool,
 }
 
 impl SearchResult {
@@ -80,6 +83,7 @@ impl SearchResult {
         self.dropped += o.dropped;
         self.pruned += o.pruned;
         self.max_step_ratio = self.max_step_ratio.max(o.max_step_ratio);
+        self.out_of_time |= o.out_of_time;
         if let Some(b) = o.best {
             self.consider_leaf(b);
         }
@@ -158,6 +162,33 @@ enum End {
     Cut,
     /// The bound showed that no leaf below it can beat the incumbent.
     Pruned,
+    /// The search's budget ran out.
+    OutOfTime,
+}
+
+/// The search's budget: a deadline, and a flag that tells every worker it has passed.
+struct Clock {
+    deadline: Option<Instant>,
+    over: AtomicBool,
+}
+
+impl Clock {
+    fn new(budget: Option<f64>) -> Self {
+        let deadline = budget.and_then(|b| Instant::now().checked_add(std::time::Duration::from_secs_f64(b)));
+        Self { deadline, over: AtomicBool::new(false) }
+    }
+
+    /// Has the budget run out (by this worker's check or another's)?
+    fn over(&self) -> bool {
+        if self.over.load(Ordering::Relaxed) {
+            return true;
+        }
+        let over = self.deadline.is_some_and(|d| Instant::now() >= d);
+        if over {
+            self.over.store(true, Ordering::Relaxed);
+        }
+        over
+    }
 }
 
 /// The search state of one worker along its current branch.
@@ -165,6 +196,7 @@ struct Walk<'p, 'a, F> {
     p: &'p Problem<'a>,
     safe: &'p F,
     incumbent: &'p Incumbent,
+    clock: &'p Clock,
     prune: bool,
     levels: Vec<usize>,
     path: Vec<(f64, f64)>,
@@ -219,6 +251,10 @@ impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
         let mut delta = delta;
         self.out.nodes += 1;
         for k in 0..n {
+            if self.clock.over() {
+                self.out.out_of_time = true;
+                return Ok(End::OutOfTime);
+            }
             delta = approach(delta, level, step);
             let q = r.step(delta, cfg.dt)?;
             let (x0, y0) = self.point();
@@ -342,6 +378,9 @@ impl<F: Fn(f64, f64) -> bool + Sync> Walk<'_, '_, F> {
         // each later one.
         let (mut saved, mut dirty) = (false, false);
         for i in self.order() {
+            if self.out.out_of_time {
+                break;
+            }
             if self.prunable(self.d_with(i), remaining) {
                 self.out.pruned += 1;
                 continue;
@@ -445,8 +484,17 @@ pub fn search<F>(p: &Problem, workers: &mut [Box<dyn Rollout>], safe: &F) -> Res
 where
     F: Fn(f64, f64) -> bool + Sync,
 {
-    let r = search_with(p, workers, safe, p.cfg.prune)?;
+    let clock = Clock::new(p.cfg.budget);
+    let r = search_with(p, workers, safe, p.cfg.prune, &clock)?;
     if !p.cfg.prune || r.max_step_ratio <= p.cfg.reach_factor {
+        return Ok(r);
+    }
+    if r.out_of_time {
+        log::warn!(
+            "a predicted step of {:.4} U_0 dt is longer than the bound's {} U_0 dt, and the budget is spent: the pruned search's leaf is used",
+            r.max_step_ratio,
+            p.cfg.reach_factor
+        );
         return Ok(r);
     }
     log::warn!(
@@ -454,12 +502,18 @@ where
         r.max_step_ratio,
         p.cfg.reach_factor
     );
-    let mut full = search_with(p, workers, safe, false)?;
+    let mut full = search_with(p, workers, safe, false, &clock)?;
     full.rerun_unpruned = true;
     Ok(full)
 }
 
-fn search_with<F>(p: &Problem, workers: &mut [Box<dyn Rollout>], safe: &F, prune: bool) -> Result<SearchResult>
+fn search_with<F>(
+    p: &Problem,
+    workers: &mut [Box<dyn Rollout>],
+    safe: &F,
+    prune: bool,
+    clock: &Clock,
+) -> Result<SearchResult>
 where
     F: Fn(f64, f64) -> bool + Sync,
 {
@@ -499,6 +553,7 @@ where
                     p,
                     safe,
                     incumbent,
+                    clock,
                     prune,
                     levels: Vec::new(),
                     path: Vec::new(),
@@ -510,7 +565,7 @@ where
                 };
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
-                    if k >= tasks.len() {
+                    if k >= tasks.len() || walk.out.out_of_time {
                         break;
                     }
                     if let Err(e) = walk.task(w.as_mut(), &tasks[k]) {
@@ -579,6 +634,7 @@ mod tests {
             range_slack: 0.0,
             target_radius: 1.0,
             threads: 1,
+            budget: None,
             prune: true,
             // The toy moves at 10 sqrt(1 + delta^2) m/s, at most 11.18 m/s in this pool.
             reach_factor: 1.12,
@@ -684,5 +740,66 @@ mod tests {
         // After one interval the end points are x = -5, 0, 5 at y = 10: s_f = 12.2, 10.2 and
         // 10.4 m plus 0.573 m for a level change; (0) costs 10.198.
         assert_eq!(r.deepest.unwrap().levels, vec![1]);
+    }
+
+    /// The toy, 1 ms of wall time per prediction step.
+    struct SlowToy(Toy);
+
+    impl Rollout for SlowToy {
+        fn begin(&mut self, s: &VehicleState, p: Option<&PlantState>) -> Result<()> {
+            self.0.begin(s, p)
+        }
+        fn save(&mut self, slot: usize) -> Result<()> {
+            self.0.save(slot)
+        }
+        fn restore(&mut self, slot: usize) -> Result<()> {
+            self.0.restore(slot)
+        }
+        fn step(&mut self, delta: f64, dt: f64) -> Result<Predicted> {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+            self.0.step(delta, dt)
+        }
+    }
+
+    /// A budget stops the search where it is and keeps the best leaf found by then. The full
+    /// search in index order with one worker completes leaf (0, 0) after 200 steps (at least
+    /// 0.2 s), (0, 1) after 300 and reaches the optimum (0, 2) after 400 (at least 0.4 s): a
+    /// 0.39 s budget ends after one or two leaves (the second the better), whatever the
+    /// machine's load up to 1.9 ms a step. A budget too short for any step finds nothing, and
+    /// a generous one changes nothing.
+    #[test]
+    fn a_search_over_its_budget_keeps_the_best_leaf_found_so_far() {
+        let safe = |x: f64, y: f64| !((-0.5..=3.0).contains(&x) && (12.0..=16.0).contains(&y));
+        let run = |budget: Option<f64>, slow: bool| {
+            let cfg = SearchConfig { prune: false, budget, ..config() };
+            let problem = Problem {
+                cfg: &cfg,
+                pool: cfg.pool(),
+                target: (2.0, 20.0),
+                start: VehicleState::default(),
+                plant: None,
+                hint: None,
+            };
+            let mut w: Vec<Box<dyn Rollout>> =
+                vec![if slow { Box::new(SlowToy(Toy::default())) } else { Box::new(Toy::default()) }];
+            search(&problem, &mut w, &safe).unwrap()
+        };
+        let cut = run(Some(0.39), true);
+        assert!(cut.out_of_time);
+        let found = cut.best.expect("a leaf in time").levels;
+        match cut.leaves {
+            1 => assert_eq!(found, vec![0, 0]),
+            2 => assert_eq!(found, vec![0, 1]),
+            n => panic!("{n} leaves in 0.39 s"),
+        }
+        let none = run(Some(1e-9), true);
+        assert!(none.out_of_time && none.best.is_none() && none.leaves == 0);
+        let exact = run(None, false);
+        let generous = run(Some(100.0), false);
+        assert!(!exact.out_of_time && !generous.out_of_time);
+        assert_eq!(generous.best, exact.best);
+        assert_eq!(exact.best.unwrap().levels, vec![0, 2]);
+        assert!(SearchConfig { budget: Some(0.0), ..config() }.validate().is_err());
+        assert!(SearchConfig { budget: Some(f64::NAN), ..config() }.validate().is_err());
     }
 }
