@@ -77,11 +77,6 @@ pub struct RunArgs {
     /// controller, off for the variable-speed ones, which brake where no plan is safe].
     #[arg(long, value_name = "on|off", value_parser = clap::builder::BoolishValueParser::new())]
     pub seen_openings_first: Option<bool>,
-    /// Constant-speed controller: where no OCP solves and the rest of the previous plan is no
-    /// longer safe, brake at this deceleration [m/s^2] instead of keeping U_0 [default: keep
-    /// U_0, Ch. 5].
-    #[arg(long, value_name = "M_PER_S2")]
-    pub failsafe_brake: Option<f64>,
     /// Half-width of the terminal box (5.21) the OCPs plan into [m], inside the acceptance
     /// box sigma = 5 m [default: 2.5].
     #[arg(long)]
@@ -387,7 +382,6 @@ pub(crate) fn constant_speed_controller(
     mpc.ocp.drag_load_transfer = !args.no_drag_load_transfer;
     mpc.ocp.tire = args.mpc_tire;
     mpc.ocp.load_transfer = !args.constant_axle_loads;
-    mpc.ocp.failsafe_brake = args.failsafe_brake;
     if let Some(w) = args.w_heading_box {
         mpc.ocp.w_heading_box = checks::non_negative(w, "--w-heading-box", "")?;
     }
@@ -486,7 +480,6 @@ fn variable_speed_flags(
         (args.horizon_min.is_some(), "--horizon-min"),
         (args.mpc_tire != crate::models::LateralTire::Pacejka, "--mpc-tire"),
         (args.constant_axle_loads, "--constant-axle-loads"),
-        (args.failsafe_brake.is_some(), "--failsafe-brake"),
     ] {
         anyhow::ensure!(!set, "{flag} is a setting of the constant-speed controller");
     }
@@ -622,27 +615,6 @@ mod tests {
         assert_eq!(driver(&["--scenario", "ch7"])["warm_start"], false);
         assert_eq!(driver(&["--scenario", "ch5-tc1"])["warm_start"], false);
         assert_eq!(driver(&["--scenario", "ch5-tc1", "--warm-start", "on"])["warm_start"], true);
-    }
-
-    /// `--failsafe-brake` reaches the constant-speed formulation, out-of-range values are
-    /// refused, and the variable-speed controllers (which brake anyway) refuse the flag.
-    #[test]
-    fn the_constant_speed_fallback_brakes_only_when_told() {
-        let ocp = |argv: &[&str]| {
-            let args = RunArgs::from_flags(argv).expect("flags");
-            let Setup::Mpc(_, c) = setup(&args).expect("setup") else { panic!("an MPC") };
-            c.settings()["formulation"]["failsafe_brake"].clone()
-        };
-        assert_eq!(ocp(&["--scenario", "ch5-tc1"]), serde_json::Value::Null);
-        assert_eq!(ocp(&["--scenario", "ch5-tc1", "--failsafe-brake", "4"]), 4.0);
-        for bad in ["0", "-1", "20", "NaN"] {
-            let flag = format!("--failsafe-brake={bad}");
-            let args = RunArgs::from_flags(["--scenario", "ch5-tc1", flag.as_str()]).expect("flags");
-            let e = setup(&args).err().expect("refused").to_string();
-            assert!(e.contains("deceleration"), "{bad}: {e}");
-        }
-        let args = RunArgs::from_flags(["--scenario", "ch6-tc2", "--failsafe-brake", "4"]).expect("flags");
-        assert!(setup(&args).err().expect("refused").to_string().contains("--failsafe-brake"));
     }
 
     #[test]

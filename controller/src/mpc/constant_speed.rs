@@ -67,12 +67,6 @@ pub struct Settings {
     /// is active and the target has a heading (`ConstantSpeedOcp::w_heading_box`); 0 is the
     /// thesis's formulation. Default 1 (= w_psi).
     pub w_heading_box: f64,
-    /// Deceleration [m/s^2] of the fall-back when no OCP solves and the rest of the previous
-    /// plan is no longer safe: its speed reference falls from the truck's speed at this rate
-    /// to a stop, and the speed returns to U_0 with the next solved plan. `None` (the
-    /// default, Ch. 5): the fall-back keeps U_0.
-    #[serde(default)]
-    pub failsafe_brake: Option<f64>,
 }
 
 /// Default T_p,min / T_p,max. The thesis gives T_p,max only (Table 5.2). A low T_p,min lets a
@@ -111,7 +105,6 @@ impl Settings {
             tire: crate::models::LateralTire::Pacejka,
             load_transfer: true,
             w_heading_box: 1.0,
-            failsafe_brake: None,
         }
     }
 }
@@ -182,12 +175,6 @@ impl Config {
         checks::horizon_min(self.ocp.horizon_min, self.ocp.horizon_max, "T_p,min")?;
         checks::execution(self.driver.execution, self.ocp.horizon_max, "T_e")?;
         checks::target_box(self.ocp.sigma_plan, self.ocp.sigma, "target box")?;
-        if let Some(a) = self.ocp.failsafe_brake {
-            anyhow::ensure!(
-                a > 0.0 && a <= 10.0,
-                "the fall-back's deceleration {a} m/s^2 must be in (0, 10] (the plant's tires give about 8)"
-            );
-        }
         Ok(())
     }
 
@@ -195,7 +182,7 @@ impl Config {
     /// `r_lidar`.
     pub fn controller(&self, scenario: &Scenario, r_lidar: f64) -> Nlmpc<ConstantSpeed> {
         let target = scenario.target_point();
-        let formulation = ConstantSpeed::new(self.ocp.clone(), target, r_lidar);
+        let formulation = ConstantSpeed { settings: self.ocp.clone(), target, r_lidar };
         Nlmpc::new(formulation, self.driver.clone(), scenario.perception_params())
     }
 }
@@ -208,17 +195,6 @@ pub struct ConstantSpeed {
     pub target: (f64, f64, Option<f64>),
     /// LIDAR range R_LIDAR [m]: the target is in range within it.
     pub r_lidar: f64,
-    /// The Ch. 6 settings whose 3-DoF model and F_z,threshold limit the fall-back's braking
-    /// (`Settings::failsafe_brake`), for the committed vehicle limits.
-    pub failsafe_model: super::variable_speed::Settings,
-}
-
-impl ConstantSpeed {
-    /// The formulation with `settings`, the target and the LIDAR range.
-    pub fn new(settings: Settings, target: (f64, f64, Option<f64>), r_lidar: f64) -> Self {
-        let failsafe_model = super::variable_speed::Settings::thesis(r_lidar, settings.speed, Limits::hmmwv());
-        Self { settings, target, r_lidar, failsafe_model }
-    }
 }
 
 /// What distinguishes the Ch. 5 OCPs of one region sequence.
@@ -261,15 +237,6 @@ impl Formulation for ConstantSpeed {
 
     fn steering_limit(&self) -> f64 {
         self.settings.delta_max
-    }
-
-    /// With `failsafe_brake`: up to that deceleration, as much as keeps the rear loads of the
-    /// Ch. 6 3-DoF model (6.27) at the measured lateral state above Table 6.1's F_z,threshold
-    /// (braking at 4 m/s^2 regardless turned 21 of 50 random-field collisions into lift-offs).
-    fn failsafe_deceleration(&self, state: &crate::control::VehicleState) -> Option<f64> {
-        let cap = self.settings.failsafe_brake?;
-        let vs = &self.failsafe_model;
-        super::variable_speed::load_limited_deceleration(&vs.vehicle(), state, state.u, cap, vs.fz_threshold)
     }
 
     fn terminal_mode(&self, params: &PerceptionParams, pose: Pose, range: f64) -> TerminalMode {
@@ -410,7 +377,11 @@ impl Formulation for ConstantSpeed {
 /// (150, 8) out of range: the Ch. 5 problem of the OCP benchmark and the solver cross-check.
 pub fn corridor_problem() -> crate::ocp::catalog::Problem<ConstantSpeedOcp> {
     use crate::perception::{EdgeKind, P2};
-    let formulation = ConstantSpeed::new(Settings::thesis(20.0, 100.0, Limits::hmmwv()), (150.0, 8.0, None), 100.0);
+    let formulation = ConstantSpeed {
+        settings: Settings::thesis(20.0, 100.0, Limits::hmmwv()),
+        target: (150.0, 8.0, None),
+        r_lidar: 100.0,
+    };
     let regions: Vec<Region> = crate::ocp::catalog::ch5_regions()
         .iter()
         .enumerate()

@@ -401,38 +401,6 @@ fn ahead_in(region: &Region, (px, py, psi): (f64, f64, f64)) -> (f64, f64) {
     (px + d * hx, py + d * hy)
 }
 
-/// The largest deceleration up to `cap` [m/s^2] at which the 3-DoF model `v` predicts both
-/// rear loads (6.27) at or above `floor` [N], at the measured lateral state `st` and speed
-/// `u`; `None` if even no braking keeps them there, or `cap` is not positive.
-pub fn load_limited_deceleration(
-    v: &VariableSpeed3Dof,
-    st: &crate::control::VehicleState,
-    u: f64,
-    cap: f64,
-    floor: f64,
-) -> Option<f64> {
-    let rear = |a: f64| {
-        let l = v.rear_loads(&[st.x, st.y, st.psi, u, st.v, st.r, st.delta, -a]);
-        l.rl.min(l.rr)
-    };
-    if !(cap > 0.0) || rear(0.0) < floor {
-        return None;
-    }
-    if rear(cap) >= floor {
-        return Some(cap);
-    }
-    let (mut lo, mut hi) = (0.0, cap);
-    for _ in 0..30 {
-        let mid = 0.5 * (lo + hi);
-        if rear(mid) >= floor {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    (lo > 0.0).then_some(lo)
-}
-
 impl Formulation for VariableSpeed {
     type Model = VariableSpeedOcp;
     type Variant = Terminal;
@@ -556,8 +524,28 @@ impl Formulation for VariableSpeed {
     fn failsafe_deceleration(&self, st: &crate::control::VehicleState) -> Option<f64> {
         let s = &self.settings;
         let v = s.vehicle();
-        let u = st.u.max(s.u_min);
-        load_limited_deceleration(&v, st, u, -v.params.ax_min(u), s.fz_plan())
+        let full = -v.params.ax_min(st.u.max(s.u_min));
+        let floor = s.fz_plan();
+        let rear = |a: f64| {
+            let l = v.rear_loads(&[st.x, st.y, st.psi, st.u.max(s.u_min), st.v, st.r, st.delta, -a]);
+            l.rl.min(l.rr)
+        };
+        if full <= 0.0 || rear(0.0) < floor {
+            return None;
+        }
+        if rear(full) >= floor {
+            return Some(full);
+        }
+        let (mut lo, mut hi) = (0.0, full);
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if rear(mid) >= floor {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo > 0.0).then_some(lo)
     }
 
     /// [x, y, psi, U, V, omega_z, delta_f, a_x] (6.11).
