@@ -256,7 +256,9 @@ impl<F: Formulation> Nlmpc<F> {
         }
         if best.is_none() {
             // The margins the seen-opening step solved in both partitions already failed.
-            let margins = self.settings.reduced_margins.iter().filter(|&&m| m < lsm && !exhausted.contains(&m));
+            let floor = self.formulation.least_fallback_margin(state) - 1e-9;
+            let margins =
+                self.settings.reduced_margins.iter().filter(|&&m| m < lsm && m >= floor && !exhausted.contains(&m));
             for &m in margins {
                 if let (Some(b), _) = self.solve_with_margin(t, state, &perception.with_margin(m), None, &mut log) {
                     best = Some(b);
@@ -334,7 +336,8 @@ impl<F: Formulation> Nlmpc<F> {
         if !self.settings.seen_openings_first || perception.graph.basis != TerminalBasis::HypotheticalOpenings {
             return (None, exhausted);
         }
-        for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin) {
+        let floor = self.formulation.least_fallback_margin(state) - 1e-9;
+        for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin && m >= floor) {
             let thin = perception.with_margin(m);
             if thin.graph.basis != TerminalBasis::Openings {
                 continue;
@@ -938,5 +941,24 @@ mod tests {
         let want: Vec<f64> = (1..=10).map(|k| (1.0 - 0.2 * k as f64).max(0.0)).collect();
         assert_eq!(plan.speed, want);
         assert_eq!(plan.failsafe.as_deref(), Some("no OCP solved: rest of the previous plan, braking"));
+    }
+
+    /// Below U_min the variable-speed fall-back keeps at least 2.0 m of margin (a slow truck
+    /// can stop instead); above it, and at constant speed, every rung of the ladder is open.
+    #[test]
+    fn a_slow_truck_does_not_plan_on_the_thinnest_margins() {
+        use crate::mpc::formulation::Formulation;
+        let sc = Scenario::load("ch6-tc1").unwrap();
+        let lim = Limits::hmmwv();
+        let vs = crate::mpc::variable_speed::Config::for_scenario(&sc, 100.0, lim).controller(&sc, 100.0);
+        let u_min = vs.formulation.settings.u_min;
+        let at = |u: f64| VehicleState { u, ..Default::default() };
+        assert_eq!(vs.formulation.least_fallback_margin(&at(0.0)), 2.0);
+        assert_eq!(vs.formulation.least_fallback_margin(&at(u_min - 0.1)), 2.0);
+        assert_eq!(vs.formulation.least_fallback_margin(&at(u_min)), 0.0);
+        let cs = constant_speed::Config::for_scenario(&sc, 20.0, 100.0, lim).controller(&sc, 100.0);
+        assert_eq!(cs.formulation.least_fallback_margin(&at(0.0)), 0.0);
+        let ladder = &vs.settings.reduced_margins;
+        assert!(ladder.iter().any(|&m| m < 2.0) && ladder.contains(&2.0), "{ladder:?}");
     }
 }

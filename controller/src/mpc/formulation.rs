@@ -95,6 +95,12 @@ pub trait Formulation: Sync {
         None
     }
 
+    /// The least reduced safety margin [m] a fall-back plan may use at the measured `state`
+    /// (the driver's `reduced_margins` below it are skipped); 0 (the default): all of them.
+    fn least_fallback_margin(&self, _state: &VehicleState) -> f64 {
+        0.0
+    }
+
     /// The commands and predictions of a solved plan at the command sample `sample`, from
     /// the plan's start to its horizon, and its handover at the execution horizon `execution`.
     fn outputs(&self, plan: &Plan, sample: f64, execution: f64) -> PlanOutputs;

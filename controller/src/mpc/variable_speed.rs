@@ -401,6 +401,9 @@ fn ahead_in(region: &Region, (px, py, psi): (f64, f64, f64)) -> (f64, f64) {
     (px + d * hx, py + d * hy)
 }
 
+/// The least fall-back margin below U_min [m] ([`Formulation::least_fallback_margin`]).
+pub const LOW_SPEED_LEAST_MARGIN: f64 = 2.0;
+
 impl Formulation for VariableSpeed {
     type Model = VariableSpeedOcp;
     type Variant = Terminal;
@@ -520,14 +523,18 @@ impl Formulation for VariableSpeed {
 
     /// Up to the plant's full-brake deceleration a_x,min(U) (6.18), as much as keeps the
     /// predicted rear loads (6.27) at the measured lateral state above the plans' floor:
-    /// braking in a turn unloads the inner rear wheel.
+    /// braking in a turn unloads the inner rear wheel. The loads are those at the truck's
+    /// speed, at least the creep speed the OCPs plan from (`Settings::speed_floor`): at U_min
+    /// a creeping truck steering 21 deg looked like one cornering hard, and its "braking"
+    /// fall-back slowed it by 0.16 m/s^2 into an obstacle (random field 4).
     fn failsafe_deceleration(&self, st: &crate::control::VehicleState) -> Option<f64> {
         let s = &self.settings;
         let v = s.vehicle();
         let full = -v.params.ax_min(st.u.max(s.u_min));
         let floor = s.fz_plan();
+        let u = st.u.max(CREEP_SPEED);
         let rear = |a: f64| {
-            let l = v.rear_loads(&[st.x, st.y, st.psi, st.u.max(s.u_min), st.v, st.r, st.delta, -a]);
+            let l = v.rear_loads(&[st.x, st.y, st.psi, u, st.v, st.r, st.delta, -a]);
             l.rl.min(l.rr)
         };
         if full <= 0.0 || rear(0.0) < floor {
@@ -546,6 +553,19 @@ impl Formulation for VariableSpeed {
             }
         }
         (lo > 0.0).then_some(lo)
+    }
+
+    /// Below U_min the truck can stop within a few metres, so it waits rather than squeeze
+    /// past on the thinnest rungs: at most 2.0 m. A plan with margin m keeps a body parallel
+    /// to its path m - W/2 clear (1.2 m: 0.12 m), and a slow truck steers 15-30 deg, where
+    /// its rear axle alone tracks L^2 / 2R = 0.5 m inside the front (16 deg); restarted
+    /// trucks on 1.2 m plans touched obstacles at 4 m/s (docs/results/random-fields.md).
+    fn least_fallback_margin(&self, st: &crate::control::VehicleState) -> f64 {
+        if st.u < self.settings.u_min {
+            LOW_SPEED_LEAST_MARGIN
+        } else {
+            0.0
+        }
     }
 
     /// [x, y, psi, U, V, omega_z, delta_f, a_x] (6.11).
