@@ -57,7 +57,8 @@ pub struct DriverSettings {
     /// below the scenario's l_SM; the last 0.12 m above the half-width 1.08 m of the body);
     /// empty turns it off. Such a step counts as a fail-safe step and says why. Measured on
     /// test case 3 (l_SM = 1.6 m) over LIDAR seeds 1-6: 6 of 6 collision free with
-    /// [1.4, 1.2], 5 of 6 with [1.5] (one soft collision).
+    /// [1.4, 1.2], 5 of 6 with [1.5] (one soft collision). A formulation may skip the thinnest
+    /// rungs ([`Formulation::least_fallback_margin`]: the variable-speed one below U_min).
     pub reduced_margins: Vec<f64>,
     /// When the margin polygon with l_SM has no opening (its terminal regions come from
     /// hypothetical openings, Fig. 5.11) but the scan does, plan first with the largest of
