@@ -504,6 +504,15 @@ where
     );
     let mut full = search_with(p, workers, safe, false, &clock)?;
     full.rerun_unpruned = true;
+    // A re-run the budget stopped keeps the pruned search's leaves too (feasible either way).
+    if full.out_of_time {
+        if let Some(b) = r.best {
+            full.consider_leaf(b);
+        }
+        if let Some(b) = r.deepest {
+            full.consider_partial(b);
+        }
+    }
     Ok(full)
 }
 
