@@ -556,7 +556,7 @@ impl Formulation for VariableSpeed {
     }
 
     /// Below U_min the truck can stop within a few metres, so it waits rather than squeeze
-    /// past on the thinnest rungs: at most 2.0 m. A plan with margin m keeps a body parallel
+    /// past on the thinnest rungs: none below 2.0 m. A plan with margin m keeps a body parallel
     /// to its path m - W/2 clear (1.2 m: 0.12 m), and a slow truck steers 15-30 deg, where
     /// its rear axle alone tracks L^2 / 2R = 0.5 m inside the front (16 deg); restarted
     /// trucks on 1.2 m plans touched obstacles at 4 m/s (docs/results/random-fields.md).
