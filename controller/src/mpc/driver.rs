@@ -257,10 +257,7 @@ impl<F: Formulation> Nlmpc<F> {
         }
         if best.is_none() {
             // The margins the seen-opening step solved in both partitions already failed.
-            let floor = self.formulation.least_fallback_margin(state) - 1e-9;
-            let margins =
-                self.settings.reduced_margins.iter().filter(|&&m| m < lsm && m >= floor && !exhausted.contains(&m));
-            for &m in margins {
+            for m in self.rungs(state, lsm).filter(|m| !exhausted.contains(m)) {
                 if let (Some(b), _) = self.solve_with_margin(t, state, &perception.with_margin(m), None, &mut log) {
                     best = Some(b);
                     reduced = Some((m, format!("every OCP infeasible with l_SM = {lsm:.2} m")));
@@ -322,6 +319,13 @@ impl<F: Formulation> Nlmpc<F> {
         (plan, log.records)
     }
 
+    /// The fall-back ladder's margins below `l_sm`, in order, without those the formulation
+    /// rules out at `state` ([`Formulation::least_fallback_margin`]).
+    fn rungs(&self, state: &VehicleState, l_sm: f64) -> impl Iterator<Item = f64> + '_ {
+        let floor = self.formulation.least_fallback_margin(state) - 1e-9;
+        self.settings.reduced_margins.iter().copied().filter(move |&m| m < l_sm && m >= floor)
+    }
+
     /// With [`DriverSettings::seen_openings_first`], where the full margin leaves only
     /// hypothetical openings but a reduced margin opens one the scan sees: the best plan over
     /// the sequences of the largest such margin (either partition) with that margin, and the
@@ -337,8 +341,7 @@ impl<F: Formulation> Nlmpc<F> {
         if !self.settings.seen_openings_first || perception.graph.basis != TerminalBasis::HypotheticalOpenings {
             return (None, exhausted);
         }
-        let floor = self.formulation.least_fallback_margin(state) - 1e-9;
-        for &m in self.settings.reduced_margins.iter().filter(|&&m| m < perception.safety_margin && m >= floor) {
+        for m in self.rungs(state, perception.safety_margin) {
             let thin = perception.with_margin(m);
             if thin.graph.basis != TerminalBasis::Openings {
                 continue;

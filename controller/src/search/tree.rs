@@ -654,6 +654,11 @@ mod tests {
         (0..n).map(|_| Box::new(Toy::default()) as Box<dyn Rollout>).collect()
     }
 
+    /// The tests' problem: target (2, 20), from rest at the origin, with `hint`.
+    fn problem(cfg: &SearchConfig, hint: Option<Vec<usize>>) -> Problem<'_> {
+        Problem { cfg, pool: cfg.pool(), target: (2.0, 20.0), start: VehicleState::default(), plant: None, hint }
+    }
+
     /// Pool {-0.5, 0, 0.5} rad, two 1 s intervals: the end points are x = 5 (l1 + l2) m at
     /// y = 20 m for levels l in {-1, 0, 1}. Target (2, 20); a block at x in [-0.5, 3],
     /// y in [12, 16] cuts (0, 0), (0, 1) and (1, -1) in their second interval. Of the six
@@ -667,14 +672,7 @@ mod tests {
         let mut full: Option<Branch> = None;
         for prune in [false, true] {
             let cfg = SearchConfig { prune, ..config() };
-            let problem = Problem {
-                cfg: &cfg,
-                pool: cfg.pool(),
-                target: (2.0, 20.0),
-                start: VehicleState::default(),
-                plant: None,
-                hint: None,
-            };
+            let problem = problem(&cfg, None);
             assert_eq!(problem.pool, vec![-0.5, 0.0, 0.5]);
             for n in [1, 2, 3] {
                 let r = search(&problem, &mut toys(n), &safe).unwrap();
@@ -707,14 +705,7 @@ mod tests {
         let safe = |x: f64, y: f64| !((-0.5..=3.0).contains(&x) && (12.0..=16.0).contains(&y));
         let cfg = config();
         let run = |cfg: &SearchConfig, hint: Option<Vec<usize>>| {
-            let problem = Problem {
-                cfg,
-                pool: cfg.pool(),
-                target: (2.0, 20.0),
-                start: VehicleState::default(),
-                plant: None,
-                hint,
-            };
+            let problem = problem(cfg, hint);
             search(&problem, &mut toys(1), &safe).unwrap()
         };
         let plain = run(&cfg, None);
@@ -734,14 +725,7 @@ mod tests {
     #[test]
     fn with_no_surviving_leaf_the_deepest_branch_is_the_fallback() {
         let cfg = config();
-        let problem = Problem {
-            cfg: &cfg,
-            pool: cfg.pool(),
-            target: (2.0, 20.0),
-            start: VehicleState::default(),
-            plant: None,
-            hint: None,
-        };
+        let problem = problem(&cfg, None);
         let safe = |_x: f64, y: f64| y < 15.0;
         let mut workers: Vec<Box<dyn Rollout>> = vec![Box::new(Toy::default()), Box::new(Toy::default())];
         let r = search(&problem, &mut workers, &safe).unwrap();
@@ -781,14 +765,7 @@ mod tests {
         let safe = |x: f64, y: f64| !((-0.5..=3.0).contains(&x) && (12.0..=16.0).contains(&y));
         let run = |budget: Option<f64>, slow: bool| {
             let cfg = SearchConfig { prune: false, budget, ..config() };
-            let problem = Problem {
-                cfg: &cfg,
-                pool: cfg.pool(),
-                target: (2.0, 20.0),
-                start: VehicleState::default(),
-                plant: None,
-                hint: None,
-            };
+            let problem = problem(&cfg, None);
             let mut w: Vec<Box<dyn Rollout>> =
                 vec![if slow { Box::new(SlowToy(Toy::default())) } else { Box::new(Toy::default()) }];
             search(&problem, &mut w, &safe).unwrap()
