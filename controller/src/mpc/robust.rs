@@ -123,6 +123,17 @@ impl Robust {
         v
     }
 
+    /// The set whose rear loads the wheel-load constraints bound: the load set for MPC3 and
+    /// MPC4, the single prediction set otherwise.
+    fn load_constrained_set(&self) -> ParamSet {
+        let s = &self.settings;
+        if s.kind.double() {
+            s.load_set
+        } else {
+            s.prediction_set()
+        }
+    }
+
     /// The OCP model of a step, from the Ch. 6 model `base` (target, weights, events).
     fn model(&self, mut base: crate::ocp::formulations::VariableSpeedOcp) -> RobustOcp {
         let s = &self.settings;
@@ -238,12 +249,22 @@ impl Formulation for Robust {
         self.base.vehicle_state(x.get(..8)?, m)
     }
 
+    /// The Ch. 6 braking fall-back, its rear loads predicted by the set the load constraints
+    /// see (S2 for MPC2-MPC4, the nominal set for MPC0, S1 for MPC1).
+    fn failsafe_deceleration(&self, st: &crate::control::VehicleState) -> Option<f64> {
+        variable_speed::braking_limit(&self.base.settings, &self.vehicle(&self.load_constrained_set()), st)
+    }
+
+    fn least_fallback_margin(&self, st: &crate::control::VehicleState) -> f64 {
+        self.base.least_fallback_margin(st)
+    }
+
     /// The Ch. 6 outputs, with the rear loads of the set the constraints see and the steering
     /// rate at T_e added to the handover.
     fn outputs(&self, plan: &Plan, sample: f64, execution: f64) -> PlanOutputs {
         let mut out = self.base.outputs(plan, sample, execution);
         let s = &self.settings;
-        let v = self.vehicle(&if s.kind.double() { s.load_set } else { s.prediction_set() });
+        let v = self.vehicle(&self.load_constrained_set());
         for (k, l) in out.rear_loads.iter_mut().enumerate() {
             let x = plan.sample(k as f64 * sample).0;
             let xs: [f64; 8] = if s.kind.double() {

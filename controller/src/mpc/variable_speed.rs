@@ -528,31 +528,7 @@ impl Formulation for VariableSpeed {
     /// a creeping truck steering 21 deg looked like one cornering hard, and its "braking"
     /// fall-back slowed it by 0.16 m/s^2 into an obstacle (random field 4).
     fn failsafe_deceleration(&self, st: &crate::control::VehicleState) -> Option<f64> {
-        let s = &self.settings;
-        let v = s.vehicle();
-        let full = -v.params.ax_min(st.u.max(s.u_min));
-        let floor = s.fz_plan();
-        let u = st.u.max(CREEP_SPEED);
-        let rear = |a: f64| {
-            let l = v.rear_loads(&[st.x, st.y, st.psi, u, st.v, st.r, st.delta, -a]);
-            l.rl.min(l.rr)
-        };
-        if full <= 0.0 || rear(0.0) < floor {
-            return None;
-        }
-        if rear(full) >= floor {
-            return Some(full);
-        }
-        let (mut lo, mut hi) = (0.0, full);
-        for _ in 0..30 {
-            let mid = 0.5 * (lo + hi);
-            if rear(mid) >= floor {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        (lo > 0.0).then_some(lo)
+        braking_limit(&self.settings, &self.settings.vehicle(), st)
     }
 
     /// Below U_min the truck can stop within a few metres, so it waits rather than squeeze
@@ -589,6 +565,35 @@ impl Formulation for VariableSpeed {
         out.handover = HANDOVER.iter().map(|&i| x[i]).collect();
         out
     }
+}
+
+/// The fall-back's braking deceleration [m/s^2, > 0] from `st` (`Formulation::failsafe_deceleration`)
+/// with the prediction vehicle `v` whose rear loads (6.27) bound it (the robust formulations
+/// pass the set their load constraints see).
+pub(crate) fn braking_limit(s: &Settings, v: &VariableSpeed3Dof, st: &crate::control::VehicleState) -> Option<f64> {
+    let full = -v.params.ax_min(st.u.max(s.u_min));
+    let floor = s.fz_plan();
+    let u = st.u.max(CREEP_SPEED);
+    let rear = |a: f64| {
+        let l = v.rear_loads(&[st.x, st.y, st.psi, u, st.v, st.r, st.delta, -a]);
+        l.rl.min(l.rr)
+    };
+    if full <= 0.0 || rear(0.0) < floor {
+        return None;
+    }
+    if rear(full) >= floor {
+        return Some(full);
+    }
+    let (mut lo, mut hi) = (0.0, full);
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if rear(mid) >= floor {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo > 0.0).then_some(lo)
 }
 
 #[cfg(test)]
