@@ -37,36 +37,6 @@ fn bryson_denham_h_mesh_is_exact() {
 }
 
 #[test]
-fn a_plan_samples_its_collocation_polynomials_between_the_points() {
-    // The h-mesh solution is the analytic one on every interval (cubic arcs), so the plan
-    // sampled between its points must be too: x = l (1 - (1 - t / 3l)^3), v = (1 - t / 3l)^2
-    // on the first arc, at rest on x = l on the second, mirrored on the third.
-    let l = 1.0 / 9.0;
-    let (tr, r) = solve(catalog::bryson_denham(3, 4));
-    assert_eq!(r.status, Status::Converged, "{:?}", r.stats);
-    let plan = tr.plan(&r.x);
-    let exact = |t: f64| {
-        let s = if t <= 0.5 { t } else { 1.0 - t };
-        let (x, v) = if s < 3.0 * l {
-            (l * (1.0 - (1.0 - s / (3.0 * l)).powi(3)), (1.0 - s / (3.0 * l)).powi(2))
-        } else {
-            (l, 0.0)
-        };
-        [x, if t <= 0.5 { v } else { -v }]
-    };
-    for t in [0.01, 0.05, 0.13, 0.21, 0.5, 0.71, 0.87, 0.99] {
-        let x = plan.sample(t).0;
-        let e = exact(t);
-        assert!((x[0] - e[0]).abs() < 1e-6 && (x[1] - e[1]).abs() < 1e-5, "t {t}: {x:?} against {e:?}");
-    }
-    // At the first point the slope of the sampled position is the collocated velocity,
-    // v(0) = 1 (a chord to the next point would give less).
-    let h = 1e-4;
-    let slope = (plan.sample(h).0[0] - plan.sample(0.0).0[0]) / h;
-    assert!((slope - 1.0).abs() < 1e-3, "slope {slope}");
-}
-
-#[test]
 fn bryson_denham_single_interval_converges_to_analytic() {
     let p = catalog::bryson_denham(1, 30);
     let (_, r) = solve(p);

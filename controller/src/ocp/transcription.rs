@@ -80,10 +80,6 @@ pub struct PhasePlan {
     /// Control at every point (the end point repeats the last collocated control).
     pub u: Vec<Vec<f64>>,
     pub duration: f64,
-    /// LGR points of each mesh interval, in order: interval i's state polynomial runs through
-    /// its points and the next interval's first (or the end) point. Empty: sampled linearly.
-    #[serde(default)]
-    pub mesh: Vec<usize>,
 }
 
 /// The optimal multi-phase trajectory: what the MPC reads its commands from.
@@ -106,11 +102,8 @@ impl Plan {
     pub fn final_state(&self) -> Option<&[f64]> {
         self.phases.last().and_then(|p| p.x.last()).map(|v| v.as_slice())
     }
-    /// State and control at time `t`, clamped to the horizon. The state is the collocation
-    /// polynomial of the mesh interval holding `t` (the transcription's own representation,
-    /// whose derivative equals the dynamics at the collocation points: a linear interpolant
-    /// between points a second apart fed a ramp's average slope forward as a step, and
-    /// missed load dips between the points); the control is interpolated linearly.
+    /// State and control at time `t` (linear interpolation between points, clamped to the
+    /// horizon).
     pub fn sample(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
         let mut pts: Vec<(f64, &Vec<f64>, &Vec<f64>)> = Vec::new();
         for ph in &self.phases {
@@ -118,31 +111,7 @@ impl Plan {
                 pts.push((*ti, xi, ui));
             }
         }
-        let (x, u) = interp(&pts, t);
-        (self.collocation_state(t).unwrap_or(x), u)
-    }
-
-    /// The state polynomial of the mesh interval holding `t`, if `t` is inside the horizon and
-    /// the phase records its mesh.
-    fn collocation_state(&self, t: f64) -> Option<Vec<f64>> {
-        let ph =
-            self.phases.iter().find(|p| p.t.first().is_some_and(|&a| a <= t) && p.t.last().is_some_and(|&b| t <= b))?;
-        if ph.mesh.iter().sum::<usize>() + 1 != ph.t.len() || ph.x.len() != ph.t.len() {
-            return None;
-        }
-        let mut first = 0;
-        for &n in &ph.mesh {
-            let (ts, xs) = (&ph.t[first..=first + n], &ph.x[first..=first + n]);
-            if t <= ts[n] {
-                // A collapsed interval (zero duration) has one state.
-                if ts[n] - ts[0] <= 1e-12 {
-                    return Some(xs[n].clone());
-                }
-                return Some(lagrange(ts, xs, t));
-            }
-            first += n;
-        }
-        None
+        interp(&pts, t)
     }
     /// A [`Guess`] from this plan shifted by `shift` seconds (the previous MPC plan moved by
     /// the execution horizon): the first phase is shortened by `shift`.
@@ -166,19 +135,6 @@ impl Plan {
         }
         Guess::Trajectory { t, x, u, durations }
     }
-}
-
-/// The polynomial through the points (ts[j], xs[j]) at `t`, componentwise (Lagrange form; the
-/// points are distinct, at most a dozen).
-fn lagrange(ts: &[f64], xs: &[Vec<f64>], t: f64) -> Vec<f64> {
-    let mut out = vec![0.0; xs[0].len()];
-    for (j, (tj, xj)) in ts.iter().zip(xs).enumerate() {
-        let w: f64 = ts.iter().enumerate().filter(|&(m, _)| m != j).map(|(_, tm)| (t - tm) / (tj - tm)).product();
-        for (o, v) in out.iter_mut().zip(xj) {
-            *o += w * v;
-        }
-    }
-    out
 }
 
 pub(crate) fn interp(pts: &[(f64, &Vec<f64>, &Vec<f64>)], t: f64) -> (Vec<f64>, Vec<f64>) {
@@ -442,8 +398,7 @@ impl<M: OcpModel> Transcription<M> {
         for ph in 0..self.phases.len() {
             let tph = x[self.ti(ph)];
             let l = &self.phases[ph];
-            let mesh = l.intervals.iter().map(|iv| iv.n).collect();
-            let mut pp = PhasePlan { t: Vec::new(), x: Vec::new(), u: Vec::new(), duration: tph, mesh };
+            let mut pp = PhasePlan { t: Vec::new(), x: Vec::new(), u: Vec::new(), duration: tph };
             for iv in &l.intervals {
                 let lg = &self.lgr[iv.lgr];
                 for k in 0..iv.n {
