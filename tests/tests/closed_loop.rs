@@ -301,7 +301,12 @@ impl agv::control::Controller for Straight {
         serde_json::json!({ "speed": self.speed })
     }
     fn step(&mut self, obs: &agv::control::Observation) -> agv::control::Step {
-        let commands = agv::control::Commands { sample: 0.05, steering: vec![0.0], speed: self.speed.map(|u| vec![u]) };
+        let commands = agv::control::Commands {
+            sample: 0.05,
+            steering: vec![0.0],
+            speed: self.speed.map(|u| vec![u]),
+            acceleration: None,
+        };
         agv::control::Step { commands, next: obs.t + 0.5, plan: None, solves: Vec::new() }
     }
 }

@@ -46,6 +46,9 @@ pub struct Study {
     /// (0, the thesis's constraint).
     #[serde(default)]
     pub fz_margin: Option<f64>,
+    /// The pedal feed-forward's acceleration (`agv run --feed-forward`).
+    #[serde(default)]
+    pub feed_forward: crate::sim::closed_loop::FeedForwardSource,
 }
 
 /// The manifest's `study` key.

@@ -66,6 +66,10 @@ pub struct RobustnessArgs {
     /// robust controller's, 0: the thesis's constraint].
     #[arg(long)]
     pub fz_margin: Option<f64>,
+    /// Pedal feed-forward: the slope of the reference speed or the plan's a_x
+    /// (`agv run --feed-forward`).
+    #[arg(long, value_enum, default_value_t = closed_loop::FeedForwardSource::Slope)]
+    pub feed_forward: closed_loop::FeedForwardSource,
     /// The plant FMU.
     #[arg(long, default_value = "target/fmu/agv_plant.fmu")]
     pub fmu: PathBuf,
@@ -128,6 +132,7 @@ pub fn study_of(args: &RobustnessArgs) -> Result<robustness::Study> {
         solve_budget: args.solve_budget,
         run_budget: args.batch.run_budget,
         fz_margin: args.fz_margin,
+        feed_forward: args.feed_forward,
     })
 }
 
@@ -305,6 +310,9 @@ fn robust_run(
     }
     if let Some(m) = study.fz_margin {
         argv.extend(["--fz-margin".into(), m.to_string()]);
+    }
+    if let Some(v) = study.feed_forward.to_possible_value() {
+        argv.extend(["--feed-forward".into(), v.get_name().to_string()]);
     }
     let args = RunArgsParser::try_parse_from(&argv).context("the run's settings")?.run;
     let super::run::Setup::Mpc(mut cfg, mut controller) = super::run::setup(&args)? else {

@@ -140,6 +140,10 @@ pub struct RunArgs {
     /// planned acceleration through the plant's acceleration limits.
     #[arg(long)]
     pub no_pedal_feed_forward: bool,
+    /// Pedal mode: which planned acceleration is fed forward, the slope of the reference
+    /// speed or the plan's a_x (variable-speed and robust controllers).
+    #[arg(long, value_enum, default_value_t = closed_loop::FeedForwardSource::Slope)]
+    pub feed_forward: closed_loop::FeedForwardSource,
     /// Variable speed: the initial U of every plan, from the previous plan (6.30) or measured.
     #[arg(long, value_enum, default_value_t = variable_speed::InitialSpeed::Plan)]
     pub initial_speed: variable_speed::InitialSpeed,
@@ -299,6 +303,9 @@ pub fn setup(args: &RunArgs) -> Result<Setup> {
     let limits = limits.for_low_level(cfg.low_level);
     if args.no_pedal_feed_forward {
         cfg.pedal_feed_forward = None;
+    }
+    if let Some(m) = cfg.pedal_feed_forward.as_mut() {
+        m.source = args.feed_forward;
     }
     if let Some(t) = args.time_limit {
         cfg.time_limit = checks::time_limit(t, "--time-limit")?;

@@ -72,21 +72,39 @@ pub struct Commands {
     /// Reference speed for the speed hold [m/s]; `None`: the run's set speed (constant-speed
     /// controllers).
     pub speed: Option<Vec<f64>>,
+    /// Planned longitudinal acceleration [m/s^2] at each sample, fed forward into the pedal
+    /// speed hold; `None`: the slope of the reference speed is fed forward instead.
+    pub acceleration: Option<Vec<f64>>,
 }
 
 impl Commands {
-    /// The commands at `dt` seconds after the step: (steering, reference speed if any).
-    /// The slope of the reference speed over the sample holding `dt` [m/s^2] (the planned
-    /// acceleration), if there is a reference speed.
+    /// The planned acceleration [m/s^2] over the sample holding `dt`: the controller's a_x
+    /// where it gives one, else [`Self::speed_slope`]; `None` without either (or past the
+    /// plan's end).
+    pub fn planned_acceleration(&self, dt: f64) -> Option<f64> {
+        match self.acceleration.as_deref() {
+            Some(a) => a.get(self.index(dt)).copied(),
+            None => self.speed_slope(dt),
+        }
+    }
+
+    /// The slope of the reference speed over the sample holding `dt` [m/s^2], if there is a
+    /// reference speed and a next sample.
     pub fn speed_slope(&self, dt: f64) -> Option<f64> {
+        let k = self.index(dt);
         let v = self.speed.as_deref()?;
-        let k = ((dt / self.sample) + 1e-9).floor().max(0.0) as usize;
         let (a, b) = (v.get(k)?, v.get(k + 1)?);
         Some((b - a) / self.sample)
     }
 
+    /// The sample holding `dt`.
+    fn index(&self, dt: f64) -> usize {
+        ((dt / self.sample) + 1e-9).floor().max(0.0) as usize
+    }
+
+    /// The commands at `dt` seconds after the step: (steering, reference speed if any).
     pub fn at(&self, dt: f64) -> (Option<f64>, Option<f64>) {
-        let k = ((dt / self.sample) + 1e-9).floor().max(0.0) as usize;
+        let k = self.index(dt);
         let pick = |v: &[f64]| v.get(k.min(v.len().saturating_sub(1))).copied();
         (pick(&self.steering), self.speed.as_deref().and_then(pick))
     }
@@ -158,5 +176,26 @@ pub trait Controller {
         };
         let missed_deadline = obs.t + latency > step.next + 1e-9;
         DelayedStep { origin: obs.t, latency, missed_deadline, step }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Commands;
+
+    #[test]
+    fn the_planned_acceleration_is_the_plans_a_x_or_else_the_reference_slope() {
+        // A plan braking from a_x = -1 m/s^2 at the jerk bound: its speed chord to the next
+        // sample averages -1.125 m/s^2, its a_x starts at -1.
+        let speed = vec![10.0, 9.94375, 9.875];
+        let mut c = Commands { sample: 0.05, steering: vec![0.0; 3], speed: Some(speed), acceleration: None };
+        assert!((c.planned_acceleration(0.01).unwrap() + 1.125).abs() < 1e-9);
+        assert_eq!(c.planned_acceleration(0.12), None, "no slope past the last sample");
+        c.acceleration = Some(vec![-1.0, -1.25, -1.5]);
+        assert_eq!(c.planned_acceleration(0.01), Some(-1.0));
+        assert!((c.speed_slope(0.01).unwrap() + 1.125).abs() < 1e-9);
+        assert_eq!(c.planned_acceleration(0.05), Some(-1.25));
+        assert_eq!(c.planned_acceleration(0.2), None, "past the plan's end the speed holds");
+        assert_eq!(c.at(0.07), (Some(0.0), Some(9.94375)));
     }
 }

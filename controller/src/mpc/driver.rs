@@ -142,6 +142,7 @@ pub fn graded_margins(l_sm: f64, base: &[f64]) -> Vec<f64> {
 fn brake(plan: &mut StepPlan, u: f64, a: f64, sample: f64) {
     let n = plan.steering.len().max(1);
     plan.speed = (1..=n).map(|k| (u - a * sample * k as f64).max(0.0)).collect();
+    plan.acceleration = plan.speed.iter().map(|&v| if v > 0.0 { -a } else { 0.0 }).collect();
     plan.failsafe = plan.failsafe.take().map(|f| format!("{f}, braking"));
 }
 
@@ -272,6 +273,7 @@ impl<F: Formulation> Nlmpc<F> {
                 path: s.path,
                 steering: s.outputs.steering,
                 speed: s.outputs.speed,
+                acceleration: s.outputs.acceleration,
                 rear_loads: s.outputs.rear_loads,
                 handover: s.outputs.handover,
                 horizon: s.horizon,
@@ -291,6 +293,7 @@ impl<F: Formulation> Nlmpc<F> {
                         path: l.path,
                         steering: l.outputs.steering,
                         speed: l.outputs.speed,
+                        acceleration: l.outputs.acceleration,
                         rear_loads: l.outputs.rear_loads,
                         handover: l.outputs.handover,
                         horizon: l.horizon,
@@ -437,12 +440,18 @@ impl<F: Formulation> Nlmpc<F> {
                     v
                 };
                 let speed = if p.speed.is_empty() { Vec::new() } else { rest(&p.speed, state.u) };
+                // Past the previous plan's end its speed holds: no acceleration.
+                let mut acceleration: Vec<f64> = p.acceleration.iter().skip(skip).copied().collect();
+                if !p.acceleration.is_empty() {
+                    acceleration.resize(n.max(acceleration.len()), 0.0);
+                }
                 let skip_loads = skip.min(p.rear_loads.len());
                 StepPlan {
                     t,
                     path: p.path.clone(),
                     steering: rest(&p.steering, state.delta),
                     speed,
+                    acceleration,
                     rear_loads: p.rear_loads[skip_loads..].to_vec(),
                     handover: Vec::new(),
                     horizon: (p.horizon - (t - p.t)).max(0.0),
@@ -454,6 +463,7 @@ impl<F: Formulation> Nlmpc<F> {
                 path: vec![(state.x, state.y)],
                 steering: vec![state.delta; n],
                 speed: Vec::new(),
+                acceleration: Vec::new(),
                 rear_loads: Vec::new(),
                 handover: Vec::new(),
                 horizon: 0.0,
@@ -846,8 +856,9 @@ impl<F: Formulation> Controller for Nlmpc<F> {
             self.previous = Some(plan.clone());
         }
         let speed = (!plan.speed.is_empty()).then(|| plan.speed.clone());
+        let acceleration = (!plan.acceleration.is_empty()).then(|| plan.acceleration.clone());
         let step = Step {
-            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed },
+            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed, acceleration },
             next: obs.t + te,
             plan: Some(plan),
             solves,
@@ -860,8 +871,9 @@ impl<F: Formulation> Controller for Nlmpc<F> {
         let perception = self.perceive(obs.scan, Pose::new(st.x, st.y, st.psi));
         let (plan, solves) = self.plan(obs.t, st, &perception);
         let speed = (!plan.speed.is_empty()).then(|| plan.speed.clone());
+        let acceleration = (!plan.acceleration.is_empty()).then(|| plan.acceleration.clone());
         Step {
-            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed },
+            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed, acceleration },
             next: obs.t + self.settings.execution,
             plan: Some(plan),
             solves,
@@ -935,6 +947,7 @@ mod tests {
             path: vec![(0.0, 0.0)],
             steering: vec![0.02; 10],
             speed: vec![15.0; 10],
+            acceleration: Vec::new(),
             rear_loads: Vec::new(),
             handover: Vec::new(),
             horizon: 0.2,
@@ -944,6 +957,9 @@ mod tests {
         assert_eq!(plan.steering, vec![0.02; 10]);
         let want: Vec<f64> = (1..=10).map(|k| (1.0 - 0.2 * k as f64).max(0.0)).collect();
         assert_eq!(plan.speed, want);
+        // The planned deceleration, fed forward, holds until the reference reaches 0 (k = 5).
+        let accel: Vec<f64> = want.iter().map(|&v| if v > 0.0 { -4.0 } else { 0.0 }).collect();
+        assert_eq!(plan.acceleration, accel);
         assert_eq!(plan.failsafe.as_deref(), Some("no OCP solved: rest of the previous plan, braking"));
     }
 

@@ -110,6 +110,10 @@ pub struct StepPlan {
     /// formulations; empty otherwise).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub speed: Vec<f64>,
+    /// Planned longitudinal acceleration a_x at the command sample [m/s^2] (formulations
+    /// that plan it; empty otherwise).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub acceleration: Vec<f64>,
     /// Predicted rear wheel loads (left, right) at the command sample [N] (formulations that
     /// predict them; empty otherwise).
     #[serde(skip_serializing_if = "Vec::is_empty")]

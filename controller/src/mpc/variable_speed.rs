@@ -558,6 +558,7 @@ impl Formulation for VariableSpeed {
             let x = plan.sample(k as f64 * sample).0;
             out.steering.push(x[6]);
             out.speed.push(x[3]);
+            out.acceleration.push(x[7]);
             let l = v.rear_loads(&x);
             out.rear_loads.push([l.rl, l.rr]);
         }

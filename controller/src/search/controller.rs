@@ -224,13 +224,14 @@ impl Controller for ExhaustiveSearch {
             path,
             steering: steering.clone(),
             speed: Vec::new(),
+            acceleration: Vec::new(),
             rear_loads: Vec::new(),
             handover: Vec::new(),
             horizon: self.cfg.tp,
             failsafe,
         };
         Step {
-            commands: Commands { sample: self.cfg.dt, steering, speed: None },
+            commands: Commands { sample: self.cfg.dt, steering, speed: None, acceleration: None },
             next: obs.t + self.cfg.te,
             plan: Some(plan),
             solves: vec![solve],

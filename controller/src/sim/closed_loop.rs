@@ -120,6 +120,22 @@ pub struct OverWallBudget {
 pub struct PedalFeedForward {
     /// The truck's parameters with the characterisation's acceleration limits.
     vehicle: crate::models::VehicleParams,
+    /// Which acceleration of the plan is fed forward.
+    pub source: FeedForwardSource,
+}
+
+/// The planned acceleration the pedal feed-forward uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum FeedForwardSource {
+    /// The slope of the reference speed over each command sample. Between a plan's points
+    /// (up to a second apart) that is the chord's average acceleration from the first
+    /// sample on, a step where the plan ramps a_x at its jerk bound.
+    #[default]
+    Slope,
+    /// The plan's a_x state at each command sample (formulations that plan it; the slope
+    /// otherwise): the jerk-bounded ramp the prediction model assumed.
+    Acceleration,
 }
 
 impl PedalFeedForward {
@@ -131,6 +147,7 @@ impl PedalFeedForward {
                 ax_min_poly: a.a_min_coeffs,
                 ..Default::default()
             },
+            source: FeedForwardSource::default(),
         }
     }
 
@@ -469,7 +486,7 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
     let mut lidar = sc.lidar_config();
     lidar.range = cfg.lidar_range;
     let (mut samples, mut plans, mut solves) = (Vec::new(), Vec::new(), Vec::new());
-    let mut commands = Commands { sample: 1.0, steering: Vec::new(), speed: None };
+    let mut commands = Commands { sample: 1.0, steering: Vec::new(), speed: None, acceleration: None };
     let (mut cmd_t0, mut next_step, mut steer) = (0.0, 0.0, 0.0);
     let ended_by;
     let mut reached = None;
@@ -533,10 +550,13 @@ pub fn run(fmu: &Fmu, cfg: &RunConfig, controller: &mut dyn Controller) -> Resul
         let (s, u_ref) = commands.at(t - cmd_t0);
         steer = s.unwrap_or(steer);
         let speed_ref = u_ref.unwrap_or(cfg.speed);
-        let ff = match (&cfg.pedal_feed_forward, commands.speed_slope(t - cmd_t0)) {
-            (Some(m), Some(a)) => m.command(a, o.u),
-            _ => 0.0,
-        };
+        let ff = cfg.pedal_feed_forward.as_ref().map_or(0.0, |m| {
+            let a = match m.source {
+                FeedForwardSource::Slope => commands.speed_slope(t - cmd_t0),
+                FeedForwardSource::Acceleration => commands.planned_acceleration(t - cmd_t0),
+            };
+            a.map_or(0.0, |a| m.command(a, o.u))
+        });
         let (torque, throttle, brake) = low.inputs(speed_ref, ff, &o, cfg.dt);
         let inputs = PlantInputs { steering_angle: steer, drive_torque: torque, throttle, brake };
         let o = *plant.step(&inputs, cfg.dt).with_context(|| format!("plant step at t = {t:.2} s"))?;
