@@ -241,7 +241,7 @@ mod tests {
         let t: Vec<f64> = (0..=k).map(|i| i as f64 * 0.1).collect();
         let x = t.iter().map(|&t| vec![10.0 * t, 0.0, 0.0, 0.0]).collect();
         let u = t.iter().map(|_| vec![0.0]).collect();
-        Plan { phases: vec![PhasePlan { t: t.clone(), x, u, duration: t1, mesh: Vec::new() }] }
+        Plan { phases: vec![PhasePlan { t: t.clone(), x, u, duration: t1 }] }
     }
 
     fn sample(g: &Guess, at: f64) -> Vec<f64> {
