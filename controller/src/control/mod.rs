@@ -72,8 +72,9 @@ pub struct Commands {
     /// Reference speed for the speed hold [m/s]; `None`: the run's set speed (constant-speed
     /// controllers).
     pub speed: Option<Vec<f64>>,
-    /// Planned longitudinal acceleration [m/s^2] at each sample, fed forward into the pedal
-    /// speed hold; `None`: the slope of the reference speed is fed forward instead.
+    /// Planned longitudinal acceleration [m/s^2] at each sample (controllers that plan it),
+    /// which the pedal feed-forward can use instead of the reference speed's slope
+    /// (`closed_loop::FeedForwardSource`).
     pub acceleration: Option<Vec<f64>>,
 }
 

@@ -7,7 +7,7 @@
 
 use super::formulation::{Formulation, Job, PlanOutputs, StepContext};
 use super::{SolveRecord, SolveStart, SolveStatus, StepPlan};
-use crate::control::{Commands, Controller, DelayedStep, Latency, Observation, Step, VehicleState};
+use crate::control::{Controller, DelayedStep, Latency, Observation, Step, VehicleState};
 use crate::nlp::{KktCache, Nlp, NlpSettings, Status, WarmStart};
 use crate::ocp::{Plan, Transcription};
 use crate::perception::{
@@ -855,14 +855,7 @@ impl<F: Formulation> Controller for Nlmpc<F> {
             plan = self.fallback(origin, &predicted, &format!("deadline missed ({charged:.3} s > T_e = {te:.2} s)"));
             self.previous = Some(plan.clone());
         }
-        let speed = (!plan.speed.is_empty()).then(|| plan.speed.clone());
-        let acceleration = (!plan.acceleration.is_empty()).then(|| plan.acceleration.clone());
-        let step = Step {
-            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed, acceleration },
-            next: obs.t + te,
-            plan: Some(plan),
-            solves,
-        };
+        let step = Step { commands: plan.commands(self.settings.sample), next: obs.t + te, plan: Some(plan), solves };
         DelayedStep { step, origin, latency: charged, missed_deadline: missed }
     }
 
@@ -870,10 +863,8 @@ impl<F: Formulation> Controller for Nlmpc<F> {
         let st = &obs.state;
         let perception = self.perceive(obs.scan, Pose::new(st.x, st.y, st.psi));
         let (plan, solves) = self.plan(obs.t, st, &perception);
-        let speed = (!plan.speed.is_empty()).then(|| plan.speed.clone());
-        let acceleration = (!plan.acceleration.is_empty()).then(|| plan.acceleration.clone());
         Step {
-            commands: Commands { sample: self.settings.sample, steering: plan.steering.clone(), speed, acceleration },
+            commands: plan.commands(self.settings.sample),
             next: obs.t + self.settings.execution,
             plan: Some(plan),
             solves,

@@ -26,8 +26,8 @@ pub struct PlanOutputs {
     pub steering: Vec<f64>,
     /// Reference speeds [m/s] (formulations that choose the speed; empty otherwise).
     pub speed: Vec<f64>,
-    /// Planned longitudinal accelerations a_x [m/s^2], the state the low level feeds forward
-    /// (formulations that plan a_x; empty otherwise).
+    /// Planned longitudinal accelerations a_x [m/s^2] (formulations that plan a_x; empty
+    /// otherwise).
     pub acceleration: Vec<f64>,
     /// Predicted rear wheel loads (left, right) [N] (formulations that predict them).
     pub rear_loads: Vec<[f64; 2]>,

@@ -127,3 +127,17 @@ pub struct StepPlan {
     /// Why the step fell back to the previous plan, if it did.
     pub failsafe: Option<String>,
 }
+
+impl StepPlan {
+    /// The plan's commands at the command sample `sample` [s] (speed and acceleration where
+    /// the formulation chooses them).
+    pub fn commands(&self, sample: f64) -> crate::control::Commands {
+        let some = |v: &Vec<f64>| (!v.is_empty()).then(|| v.clone());
+        crate::control::Commands {
+            sample,
+            steering: self.steering.clone(),
+            speed: some(&self.speed),
+            acceleration: some(&self.acceleration),
+        }
+    }
+}
