@@ -17,6 +17,7 @@
 //! (`fmu::cleanup`); in-flight runs are abandoned as temporaries, never counted, and run again
 //! on resume. `docs/batch.md` documents the layout, sharding and cluster scripts.
 
+pub mod failure;
 pub mod random_fields;
 pub mod robustness;
 

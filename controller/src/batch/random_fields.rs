@@ -5,6 +5,7 @@
 //! records alone, so a merge of shards writes the same bytes as an unsharded study; the
 //! `agv` CLI executes the runs (`cli/study.rs`).
 
+use super::failure::{FailureAccount, Mechanism};
 use super::{Record, RunSpec, Status};
 use crate::control::ControllerKind;
 use crate::nlp::NlpSolverKind;
@@ -86,6 +87,10 @@ pub struct FieldRun {
     pub min_clearance: Option<f64>,
     pub min_tire_load: Option<f64>,
     pub oracle: OracleSummary,
+    /// What the run shows about its failure ([`super::failure::account`]); none for a success, an
+    /// over-budget run and the records written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub account: Option<FailureAccount>,
 }
 
 /// The oracle's answers for a field, cached in the run directory (`oracle.json` has the
@@ -162,6 +167,24 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
 }
 
+/// The account's CSV cells: mechanism, event time and speed, fall-back steps, steps, at the
+/// steering limit, the margin oracle's verdict.
+fn account_cells(a: &FailureAccount) -> String {
+    format!(
+        "{},{:.2},{:.2},{},{},{},{},{},{},{}",
+        a.mechanism.key(),
+        a.t,
+        a.speed,
+        a.fallback_steps,
+        a.steps,
+        a.reduced_margin,
+        a.rest_of_plan,
+        a.braking,
+        a.steering_at_limit,
+        a.margin_path.map(verdict_name).unwrap_or_default()
+    )
+}
+
 fn verdict_name(v: Verdict) -> &'static str {
     match v {
         Verdict::Path => "path",
@@ -177,12 +200,15 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
         records.iter().map(|r| (r, serde_json::from_value::<FieldRun>(r.data.clone()).ok())).collect();
     let mut csv = String::from(
         "run,seed,status,outcome,ended_by,sim_time [s],time_to_target [s],min_clearance [m],min_tire_load [N],\
-         obstacles,oracle_speed [m/s],oracle_contact,oracle_soft,class\n",
+         obstacles,oracle_speed [m/s],oracle_contact,oracle_soft,class,mechanism,event_t [s],event_speed [m/s],\
+         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,steering_at_limit,oracle_margin\n",
     );
     let mut counts = vec![[0usize; 4]; OUTCOMES.len()];
     let (mut over, mut panicked, mut errors) = (0, 0, 0);
     let mut oracle_counts = [[0usize; 3]; 2];
     let mut failures = Vec::new();
+    // Failures per mechanism and class (failure::Mechanism::ALL x Class).
+    let mut mechanisms = [[0usize; 3]; Mechanism::ALL.len()];
     for (rec, run) in &parsed {
         let seed = rec.meta.get("seed").and_then(|s| s.as_u64()).unwrap_or_default();
         let status = match rec.status {
@@ -198,7 +224,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             Status::Done => {}
         }
         let Some(run) = run else {
-            let _ = writeln!(csv, "{},{seed},{status},,,,,,,,,,,", rec.id);
+            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(21));
             continue;
         };
         for (i, v) in [run.oracle.contact, run.oracle.soft].into_iter().enumerate() {
@@ -217,11 +243,17 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             failures.push(serde_json::json!({
                 "run": rec.id, "seed": seed, "outcome": run.outcome, "ended_by": run.ended_by,
                 "sim_time": run.sim_time, "min_clearance": run.min_clearance, "class": c,
+                "account": run.account,
             }));
+            if let Some(a) = &run.account {
+                let m = Mechanism::ALL.iter().position(|&m| m == a.mechanism).unwrap_or(0);
+                mechanisms[m][c as usize] += 1;
+            }
         }
+        let acc = run.account.as_ref().filter(|_| class.is_some());
         let _ = writeln!(
             csv,
-            "{},{seed},{status},{},{},{:.2},{},{},{},{},{},{},{},{}",
+            "{},{seed},{status},{},{},{:.2},{},{},{},{},{},{},{},{},{}",
             rec.id,
             run.outcome.as_deref().unwrap_or(""),
             run.ended_by.as_deref().unwrap_or(""),
@@ -235,7 +267,8 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             verdict_name(run.oracle.soft),
             class
                 .map(|c| serde_json::to_value(c).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
-                .unwrap_or_default()
+                .unwrap_or_default(),
+            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,".into())
         );
     }
     let expected: Vec<String> = (0..study.n).map(run_id).collect();
@@ -292,21 +325,58 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
         oracle_counts[1][2]
     );
     if !failures.is_empty() {
-        md.push_str("## Failures\n\n| run | seed | outcome | ended by | t [s] | min body clearance [m] | class |\n");
-        md.push_str("|---|---:|---|---|---:|---:|---|\n");
+        if mechanisms.iter().flatten().any(|&n| n > 0) {
+            md.push_str(
+                "## Why, from the runs\n\nEach failure's mechanism, read from its run (`failure::account`: the MPC's \
+                 fall-back steps in the 2.5 s before the event (plans with a reduced margin, least-violation plans, the rest of the previous plan), the steering there, and for contact failures the \
+                 oracle asked for a way that keeps the planning margin):\n\n",
+            );
+            md.push_str("| mechanism | failures | no drivable path | the controller's failure | oracle undecided |\n");
+            md.push_str("|---|---:|---:|---:|---:|\n");
+            for (m, c) in Mechanism::ALL.iter().zip(&mechanisms) {
+                if c.iter().sum::<usize>() > 0 {
+                    let _ = writeln!(
+                        md,
+                        "| {} | {} | {} | {} | {} |",
+                        m.label(),
+                        c.iter().sum::<usize>(),
+                        c[0],
+                        c[1],
+                        c[2]
+                    );
+                }
+            }
+            md.push('\n');
+        }
+        md.push_str(
+            "## Failures\n\nEvent: first contact (collision), least body clearance (soft collision), least wheel load \
+             (lift-offs), closest approach to the target (task incomplete), the end (time-out). Fall-back steps: of \
+             the MPC steps in the 2.5 s before it. Margin way: the oracle's answer for a way keeping l_SM less the \
+             body's half-width.\n\n\
+             | run | seed | outcome | ended by | t [s] | min body clearance [m] | class | event t [s] | speed [m/s] \
+             | fall-back steps | at steering limit | margin way | mechanism |\n",
+        );
+        md.push_str("|---|---:|---|---|---:|---:|---|---:|---:|---:|---|---|---|\n");
         for (rec, run) in &parsed {
             let Some(run) = run else { continue };
             let Some(c) = classify(run).filter(|_| rec.status == Status::Done) else { continue };
+            let a = run.account.as_ref();
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {:.2} | {} | {} |",
+                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 rec.id,
                 run.seed,
                 run.outcome.as_deref().unwrap_or("").replace('_', " "),
                 run.ended_by.as_deref().unwrap_or(""),
                 run.sim_time,
                 opt(run.min_clearance, 3),
-                c.label()
+                c.label(),
+                opt(a.map(|a| a.t), 2),
+                opt(a.map(|a| a.speed), 1),
+                a.map(|a| format!("{} of {}", a.fallback_steps, a.steps)).unwrap_or_default(),
+                a.map(|a| if a.steering_at_limit { "yes" } else { "no" }).unwrap_or_default(),
+                a.and_then(|a| a.margin_path).map(verdict_name).unwrap_or_default().replace('_', " "),
+                a.map(|a| a.mechanism.label()).unwrap_or_default()
             );
         }
         md.push('\n');
@@ -331,6 +401,9 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
         "error": errors,
         "oracle": { "speed": speed, "contact": oracle_counts[0], "soft": oracle_counts[1], "order": ["path", "no_path", "undecided"] },
         "failures": failures,
+        "mechanisms": Mechanism::ALL.iter().zip(&mechanisms).map(|(m, c)| serde_json::json!({
+            "mechanism": m.key(), "no_drivable_path": c[0], "controller_failure": c[1], "oracle_undecided": c[2],
+        })).collect::<Vec<_>>(),
     });
     Tables { md, csv, summary }
 }
@@ -350,6 +423,7 @@ mod tests {
             min_clearance: Some(1.0),
             min_tire_load: Some(3000.0),
             oracle: OracleSummary { speed: 15.0, contact, soft },
+            account: None,
         };
         Record {
             index: k,
@@ -383,7 +457,35 @@ mod tests {
             rec(3, Status::Done, Some("soft_collision"), Verdict::Path, Verdict::NoPath),
             rec(4, Status::OverBudget, None, Verdict::Path, Verdict::Path),
         ];
+        // Run 2 with its account: contact after three fall-back steps, a way with the margin existed.
+        let mut records = records;
+        records[2].data["account"] = serde_json::to_value(FailureAccount {
+            t: 12.34,
+            x: 1.0,
+            y: 150.0,
+            speed: 15.0,
+            steering_deg: 2.0,
+            steering_at_limit: false,
+            steps: 6,
+            fallback_steps: 3,
+            reduced_margin: 1,
+            least_violation: 0,
+            rest_of_plan: 2,
+            braking: 0,
+            last_full_plan: Some(10.5),
+            target_distance: None,
+            margin_path: Some(Verdict::Path),
+            mechanism: Mechanism::FallbackMarginPathExisted,
+        })
+        .unwrap();
         let t = tables(&study, &records);
+        let why = format!("| {} | 1 | 0 | 1 | 0 |", Mechanism::FallbackMarginPathExisted.label());
+        assert!(t.md.contains(&why), "{}", t.md);
+        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | no | path |"), "{}", t.md);
+        // Every CSV line has the header's columns.
+        let cols = t.csv.lines().next().unwrap().split(',').count();
+        assert!(t.csv.lines().all(|l| l.split(',').count() == cols), "{}", t.csv);
+        assert!(t.csv.contains(",fallback_margin_path_existed,12.34,15.00,3,6,1,2,0,false,path\n"), "{}", t.csv);
         assert!(t.md.contains("| collision | 2 | 1 | 1 | 0 |"), "{}", t.md);
         assert!(t.md.contains("| soft collision | 1 | 1 | 0 | 0 |"), "{}", t.md);
         assert!(t.md.contains("| over the wall-time budget | 1 |"), "{}", t.md);

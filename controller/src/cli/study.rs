@@ -410,12 +410,29 @@ fn field_run(
                 min_clearance: None,
                 min_tire_load: None,
                 oracle: summary,
+                account: None,
             };
             return Ok(batch::JobOutput { status: batch::Status::OverBudget, data: serde_json::to_value(data)? });
         }
     };
     results::write(&res, &cfg, ctx.dir)?;
     let s = &res.summary;
+    // A contact failure's one question more: is there a way that keeps the planning margin
+    // (l_SM less the body's half-width) between the body and every obstacle?
+    use crate::sim::closed_loop::Outcome;
+    let margin_path = match s.outcome {
+        Outcome::Collision | Outcome::SoftCollision if contact.verdict == Verdict::NoPath => Some(Verdict::NoPath),
+        Outcome::Collision | Outcome::SoftCollision => {
+            let clearance = (sc.params.safety_margin - 0.5 * crate::sim::geometry::WIDTH).max(0.0);
+            let m = oracle::search(&sc, &OracleSettings { clearance, ..os.clone() });
+            write(&ctx.dir.join("oracle-margin.json"), serde_json::to_vec_pretty(&m)?)?;
+            Some(m.verdict)
+        }
+        _ => None,
+    };
+    let (tx, ty, _) = sc.target_point();
+    let account =
+        crate::batch::failure::account(s.outcome, &res.samples, &res.plans, res.steering_limit, (tx, ty), margin_path);
     let name = |v: serde_json::Value| v.as_str().map(String::from);
     let data = random_fields::FieldRun {
         seed,
@@ -427,6 +444,7 @@ fn field_run(
         min_clearance: Some(s.min_clearance),
         min_tire_load: Some(s.min_tire_load),
         oracle: summary,
+        account,
     };
     Ok(batch::JobOutput { status: batch::Status::Done, data: serde_json::to_value(data)? })
 }
