@@ -24,15 +24,20 @@ pub const AT_LIMIT: f64 = 0.98;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mechanism {
-    /// Contact or soft contact after two or more fall-back steps, and no way through the
-    /// field keeps the planning margin: the ways there are narrower than the controller
-    /// plans with, and it entered one on plans with less margin or none.
-    FallbackNoMarginPath,
-    /// The same, but a way with the planning margin exists: the controller chose a gap its
-    /// margin did not fit.
-    FallbackMarginPathExisted,
-    /// A lift-off after two or more fall-back steps (no OCP plan with its load
-    /// constraints was in force).
+    /// Contact or soft contact after two or more steps in which no OCP solved with any
+    /// margin, so the truck ran out the rest of an old plan; no way through the field keeps
+    /// the planning margin.
+    OldPlanNoMarginPath,
+    /// The same, but a way keeping the planning margin existed.
+    OldPlanMarginPathExisted,
+    /// Contact or soft contact after two or more fall-back steps, the last with a new plan of
+    /// reduced margin; no way keeps the planning margin: the ways there are narrower than
+    /// the controller plans with, and it entered one with less.
+    ReducedMarginNoMarginPath,
+    /// The same, but a way keeping the planning margin existed: it chose a gap its margin
+    /// did not fit.
+    ReducedMarginMarginPathExisted,
+    /// A lift-off after two or more fall-back steps.
     FallbackLiftOff,
     /// Fewer than two fall-back steps before the event: it happened on plans that had
     /// their margins, so the plant left what the plans predicted.
@@ -48,9 +53,13 @@ pub enum Mechanism {
 impl Mechanism {
     pub fn label(self) -> &'static str {
         match self {
-            Self::FallbackNoMarginPath => "on reduced-margin or fall-back plans; no way keeps the planning margin",
-            Self::FallbackMarginPathExisted => {
-                "on reduced-margin or fall-back plans; a way keeping the planning margin existed"
+            Self::OldPlanNoMarginPath => "ran out an old plan, no OCP solved; no way keeps the planning margin",
+            Self::OldPlanMarginPathExisted => {
+                "ran out an old plan, no OCP solved; a way keeping the planning margin existed"
+            }
+            Self::ReducedMarginNoMarginPath => "on reduced-margin plans; no way keeps the planning margin",
+            Self::ReducedMarginMarginPathExisted => {
+                "on reduced-margin plans; a way keeping the planning margin existed"
             }
             Self::FallbackLiftOff => "lift-off on reduced-margin or fall-back plans",
             Self::OnPlan => "on plans with their margins (the plant left the prediction)",
@@ -60,9 +69,11 @@ impl Mechanism {
         }
     }
 
-    pub const ALL: [Mechanism; 7] = [
-        Self::FallbackNoMarginPath,
-        Self::FallbackMarginPathExisted,
+    pub const ALL: [Mechanism; 9] = [
+        Self::OldPlanNoMarginPath,
+        Self::OldPlanMarginPathExisted,
+        Self::ReducedMarginNoMarginPath,
+        Self::ReducedMarginMarginPathExisted,
         Self::FallbackLiftOff,
         Self::OnPlan,
         Self::MissedTarget,
@@ -97,6 +108,13 @@ pub struct FailureAccount {
     pub least_violation: usize,
     pub rest_of_plan: usize,
     pub braking: usize,
+    /// The least l_SM of the reduced-margin plans in the window [m].
+    #[serde(default)]
+    pub least_margin: Option<f64>,
+    /// Whether the plan in force at the event was an old one (no OCP solved at its step: the
+    /// rest of the previous plan, the steering held, or a least-violation plan).
+    #[serde(default)]
+    pub old_plan_at_event: bool,
     /// The last MPC step at or before the event whose plan kept the full margin [s].
     pub last_full_plan: Option<f64>,
     /// Closest approach of the front centre to the target [m] (task incomplete).
@@ -144,12 +162,25 @@ pub fn account(
     let steering_at_limit = steering_limit.is_some_and(|lim| {
         samples[..=i].iter().rev().take_while(|s| s.t >= e.t - 1.0).any(|s| s.steering.abs() >= AT_LIMIT * lim)
     });
+    let old =
+        |p: &StepPlan| kind(p, "rest of the previous plan") || kind(p, "steering held") || kind(p, "least-violation");
+    let old_steps = window.iter().filter(|p| old(p)).count();
+    let old_plan_at_event = window.last().is_some_and(|p| old(p));
+    let least_margin = window
+        .iter()
+        .filter_map(|p| p.failsafe.as_deref()?.split("plan with l_SM = ").nth(1)?.trim_end_matches(" m").parse().ok())
+        .reduce(f64::min);
     let fell_back = fallback_steps >= FALLBACK_STEPS;
+    let has_margin_path = margin_path == Some(Verdict::Path);
     let mechanism = match outcome {
-        Outcome::Collision | Outcome::SoftCollision if fell_back => match margin_path {
-            Some(Verdict::Path) => Mechanism::FallbackMarginPathExisted,
-            _ => Mechanism::FallbackNoMarginPath,
-        },
+        Outcome::Collision | Outcome::SoftCollision if fell_back => {
+            match (old_plan_at_event && old_steps >= FALLBACK_STEPS, has_margin_path) {
+                (true, false) => Mechanism::OldPlanNoMarginPath,
+                (true, true) => Mechanism::OldPlanMarginPathExisted,
+                (false, false) => Mechanism::ReducedMarginNoMarginPath,
+                (false, true) => Mechanism::ReducedMarginMarginPathExisted,
+            }
+        }
         Outcome::WheelLiftOff | Outcome::SoftLiftOff if fell_back => Mechanism::FallbackLiftOff,
         Outcome::TaskIncomplete => Mechanism::MissedTarget,
         Outcome::Timeout if e.out.u.abs() < 0.5 => Mechanism::StoodStill,
@@ -172,6 +203,8 @@ pub fn account(
             .filter(|p| kind(p, "rest of the previous plan") || kind(p, "steering held"))
             .count(),
         braking: count("braking"),
+        least_margin,
+        old_plan_at_event,
         last_full_plan: plans.iter().filter(|p| p.t <= e.t + 1e-9 && p.failsafe.is_none()).map(|p| p.t).last(),
         target_distance: (outcome == Outcome::TaskIncomplete).then(|| (e.out.x - target.0).hypot(e.out.y - target.1)),
         margin_path,
@@ -241,13 +274,24 @@ mod tests {
         // Steps 2.5..=5.0 s: six, of which 3.5, 4.0 and 4.5 fell back (2.0 is before, 5.5 after).
         assert_eq!((a.steps, a.fallback_steps, a.reduced_margin, a.rest_of_plan, a.braking), (6, 3, 1, 2, 1));
         assert_eq!(a.last_full_plan, Some(5.0));
+        assert_eq!((a.least_margin, a.old_plan_at_event), (Some(1.4), false));
         assert!(a.steering_at_limit);
-        assert_eq!(a.mechanism, Mechanism::FallbackNoMarginPath);
-        let b = collision(
-            &[(4.0, "no OCP solved: rest of the previous plan"), (4.5, "no OCP solved: x")],
+        // The step at 5.0 s planned anew with the full margin: not an old plan at the event.
+        assert_eq!(a.mechanism, Mechanism::ReducedMarginNoMarginPath);
+        let rest = "no OCP solved: rest of the previous plan";
+        let b = collision(&[(4.0, rest), (4.5, rest), (5.0, rest)], Some(Verdict::Path));
+        assert_eq!((b.old_plan_at_event, b.least_margin), (true, None));
+        assert_eq!(b.mechanism, Mechanism::OldPlanMarginPathExisted);
+        let c = collision(
+            &[(4.0, "every OCP infeasible with l_SM = 3.00 m: plan with l_SM = 1.20 m"), (4.5, rest), (5.0, rest)],
+            None,
+        );
+        assert_eq!((c.least_margin, c.mechanism), (Some(1.2), Mechanism::OldPlanNoMarginPath));
+        let d = collision(
+            &[(4.5, rest), (5.0, "no opening with l_SM = 3.00 m, only hypothetical ones: plan with l_SM = 2.00 m")],
             Some(Verdict::Path),
         );
-        assert_eq!(b.mechanism, Mechanism::FallbackMarginPathExisted);
+        assert_eq!((d.least_margin, d.mechanism), (Some(2.0), Mechanism::ReducedMarginMarginPathExisted));
     }
 
     #[test]

@@ -171,7 +171,7 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// steering limit, the margin oracle's verdict.
 fn account_cells(a: &FailureAccount) -> String {
     format!(
-        "{},{:.2},{:.2},{},{},{},{},{},{},{}",
+        "{},{:.2},{:.2},{},{},{},{},{},{},{},{}",
         a.mechanism.key(),
         a.t,
         a.speed,
@@ -180,6 +180,7 @@ fn account_cells(a: &FailureAccount) -> String {
         a.reduced_margin,
         a.rest_of_plan,
         a.braking,
+        opt(a.least_margin, 2),
         a.steering_at_limit,
         a.margin_path.map(verdict_name).unwrap_or_default()
     )
@@ -201,7 +202,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut csv = String::from(
         "run,seed,status,outcome,ended_by,sim_time [s],time_to_target [s],min_clearance [m],min_tire_load [N],\
          obstacles,oracle_speed [m/s],oracle_contact,oracle_soft,class,mechanism,event_t [s],event_speed [m/s],\
-         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,steering_at_limit,oracle_margin\n",
+         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin\n",
     );
     let mut counts = vec![[0usize; 4]; OUTCOMES.len()];
     let (mut over, mut panicked, mut errors) = (0, 0, 0);
@@ -224,7 +225,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             Status::Done => {}
         }
         let Some(run) = run else {
-            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(21));
+            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(22));
             continue;
         };
         for (i, v) in [run.oracle.contact, run.oracle.soft].into_iter().enumerate() {
@@ -268,7 +269,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             class
                 .map(|c| serde_json::to_value(c).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
                 .unwrap_or_default(),
-            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,".into())
+            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,".into())
         );
     }
     let expected: Vec<String> = (0..study.n).map(run_id).collect();
@@ -351,19 +352,19 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
         md.push_str(
             "## Failures\n\nEvent: first contact (collision), least body clearance (soft collision), least wheel load \
              (lift-offs), closest approach to the target (task incomplete), the end (time-out). Fall-back steps: of \
-             the MPC steps in the 2.5 s before it. Margin way: the oracle's answer for a way keeping l_SM less the \
+             the MPC steps in the 2.5 s before it; least l_SM: of their reduced-margin plans. Margin way: the oracle's answer for a way keeping l_SM less the \
              body's half-width.\n\n\
              | run | seed | outcome | ended by | t [s] | min body clearance [m] | class | event t [s] | speed [m/s] \
-             | fall-back steps | at steering limit | margin way | mechanism |\n",
+             | fall-back steps | least l_SM [m] | at steering limit | margin way | mechanism |\n",
         );
-        md.push_str("|---|---:|---|---|---:|---:|---|---:|---:|---:|---|---|---|\n");
+        md.push_str("|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---|---|---|\n");
         for (rec, run) in &parsed {
             let Some(run) = run else { continue };
             let Some(c) = classify(run).filter(|_| rec.status == Status::Done) else { continue };
             let a = run.account.as_ref();
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 rec.id,
                 run.seed,
                 run.outcome.as_deref().unwrap_or("").replace('_', " "),
@@ -374,6 +375,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                 opt(a.map(|a| a.t), 2),
                 opt(a.map(|a| a.speed), 1),
                 a.map(|a| format!("{} of {}", a.fallback_steps, a.steps)).unwrap_or_default(),
+                opt(a.and_then(|a| a.least_margin), 2),
                 a.map(|a| if a.steering_at_limit { "yes" } else { "no" }).unwrap_or_default(),
                 a.and_then(|a| a.margin_path).map(verdict_name).unwrap_or_default().replace('_', " "),
                 a.map(|a| a.mechanism.label()).unwrap_or_default()
@@ -475,17 +477,23 @@ mod tests {
             last_full_plan: Some(10.5),
             target_distance: None,
             margin_path: Some(Verdict::Path),
-            mechanism: Mechanism::FallbackMarginPathExisted,
+            mechanism: Mechanism::ReducedMarginMarginPathExisted,
+            least_margin: Some(1.4),
+            old_plan_at_event: false,
         })
         .unwrap();
         let t = tables(&study, &records);
-        let why = format!("| {} | 1 | 0 | 1 | 0 |", Mechanism::FallbackMarginPathExisted.label());
+        let why = format!("| {} | 1 | 0 | 1 | 0 |", Mechanism::ReducedMarginMarginPathExisted.label());
         assert!(t.md.contains(&why), "{}", t.md);
-        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | no | path |"), "{}", t.md);
+        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | 1.40 | no | path |"), "{}", t.md);
         // Every CSV line has the header's columns.
         let cols = t.csv.lines().next().unwrap().split(',').count();
         assert!(t.csv.lines().all(|l| l.split(',').count() == cols), "{}", t.csv);
-        assert!(t.csv.contains(",fallback_margin_path_existed,12.34,15.00,3,6,1,2,0,false,path\n"), "{}", t.csv);
+        assert!(
+            t.csv.contains(",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path\n"),
+            "{}",
+            t.csv
+        );
         assert!(t.md.contains("| collision | 2 | 1 | 1 | 0 |"), "{}", t.md);
         assert!(t.md.contains("| soft collision | 1 | 1 | 0 | 0 |"), "{}", t.md);
         assert!(t.md.contains("| over the wall-time budget | 1 |"), "{}", t.md);
