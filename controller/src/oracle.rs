@@ -189,9 +189,16 @@ impl Ord for Open {
 
 /// Search `sc` from its start pose (straight running, delta = 0) to its target box.
 pub fn search(sc: &Scenario, s: &OracleSettings) -> OracleResult {
+    let start = sc.start_pose();
+    search_from(sc, s, [start.x, start.y, start.psi, 0.0, 0.0, 0.0])
+}
+
+/// [`search`] from the 2-DoF state `x0` = [x, y, psi, V, omega_z, delta] (front centre,
+/// heading, lateral speed, yaw rate, steering angle) instead of the scenario's start: may a
+/// truck in that state still reach the target? The search area is the scenario's.
+pub fn search_from(sc: &Scenario, s: &OracleSettings, x0: [f64; 6]) -> OracleResult {
     let world = World::new(sc, s.margin);
     let model = ConstantSpeed2Dof::new(s.speed);
-    let start = sc.start_pose();
     let target = sc.target_point();
     let delta_bin = (s.rate_max * s.primitive).max(1e-6);
     let key = |x: &[f64; 6]| {
@@ -235,7 +242,7 @@ pub fn search(sc: &Scenario, s: &OracleSettings) -> OracleResult {
             path,
         }
     };
-    let x0 = [start.x, start.y, start.psi, 0.0, 0.0, 0.0];
+    let x0 = [x0[0], x0[1], x0[2], x0[3], x0[4], x0[5].clamp(-s.delta_max, s.delta_max)];
     let mut nodes = vec![Node { state: x0, steps: 0, parent: 0 }];
     if !world.free(x0[0], x0[1], x0[2], s.clearance) {
         return result(Verdict::NoPath, 0, &nodes, None);
@@ -356,5 +363,23 @@ mod tests {
         let sc = corridor(100.0, 12.0, &[[-20.0, 45.0, 8.0, 47.0], [16.0, 45.0, 20.0, 47.0]]);
         assert_eq!(verdict(&sc, 10.0).verdict, Verdict::Path);
         assert_eq!(verdict(&sc, 25.0).verdict, Verdict::NoPath);
+    }
+
+    #[test]
+    fn a_truck_close_in_front_of_a_block_is_lost_at_speed_and_not_farther_back() {
+        // A 16 m wide block across the middle of the corridor, 60 m ahead. From the start the
+        // truck at 15 m/s swerves past it; from 8 m in front, heading at it, it cannot.
+        let sc = corridor(150.0, 0.0, &[[-8.0, 60.0, 8.0, 62.0]]);
+        let s = OracleSettings::new(15.0, Limits::hmmwv());
+        assert_eq!(search(&sc, &s).verdict, Verdict::Path);
+        let straight = |y: f64| [0.0, y, std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
+        assert_eq!(search_from(&sc, &s, straight(0.0)).verdict, Verdict::Path);
+        assert_eq!(search_from(&sc, &s, straight(52.0)).verdict, Verdict::NoPath);
+        // The lateral state counts: 36 m before the block, straight, it is lost; already at
+        // full lock (the steering ramps at 10 deg/s otherwise) it still gets past.
+        assert_eq!(search_from(&sc, &s, straight(24.0)).verdict, Verdict::NoPath);
+        let turning = [0.0, 24.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0, s.delta_max];
+        assert_eq!(search_from(&sc, &s, turning).verdict, Verdict::Path);
+        assert_eq!(search_from(&sc, &s, straight(20.0)).verdict, Verdict::Path);
     }
 }

@@ -115,6 +115,14 @@ pub struct FailureAccount {
     /// rest of the previous plan, the steering held, or a least-violation plan).
     #[serde(default)]
     pub old_plan_at_event: bool,
+    /// With an old plan at the event: the step that began the unbroken run of old steps up to
+    /// it [s], and (constant-speed collisions, asked by the caller) the oracle's answer from
+    /// the plant's state there: could the truck still have avoided contact when its OCPs
+    /// stopped solving?
+    #[serde(default)]
+    pub old_plans_from: Option<f64>,
+    #[serde(default)]
+    pub escape_when_old_plans_began: Option<Verdict>,
     /// The last MPC step at or before the event whose plan kept the full margin [s].
     pub last_full_plan: Option<f64>,
     /// Closest approach of the front centre to the target [m] (task incomplete).
@@ -166,6 +174,9 @@ pub fn account(
         |p: &StepPlan| kind(p, "rest of the previous plan") || kind(p, "steering held") || kind(p, "least-violation");
     let old_steps = window.iter().filter(|p| old(p)).count();
     let old_plan_at_event = window.last().is_some_and(|p| old(p));
+    let before: Vec<&StepPlan> = plans.iter().filter(|p| p.t <= e.t + 1e-9).collect();
+    let old_plans_from =
+        old_plan_at_event.then(|| before.iter().rev().take_while(|p| old(p)).last().map(|p| p.t)).flatten();
     let least_margin = window
         .iter()
         .filter_map(|p| p.failsafe.as_deref()?.split("plan with l_SM = ").nth(1)?.trim_end_matches(" m").parse().ok())
@@ -205,6 +216,8 @@ pub fn account(
         braking: count("braking"),
         least_margin,
         old_plan_at_event,
+        old_plans_from,
+        escape_when_old_plans_began: None,
         last_full_plan: plans.iter().filter(|p| p.t <= e.t + 1e-9 && p.failsafe.is_none()).map(|p| p.t).last(),
         target_distance: (outcome == Outcome::TaskIncomplete).then(|| (e.out.x - target.0).hypot(e.out.y - target.1)),
         margin_path,
@@ -280,7 +293,8 @@ mod tests {
         assert_eq!(a.mechanism, Mechanism::ReducedMarginNoMarginPath);
         let rest = "no OCP solved: rest of the previous plan";
         let b = collision(&[(4.0, rest), (4.5, rest), (5.0, rest)], Some(Verdict::Path));
-        assert_eq!((b.old_plan_at_event, b.least_margin), (true, None));
+        assert_eq!((b.old_plan_at_event, b.least_margin, b.old_plans_from), (true, None, Some(4.0)));
+        assert_eq!(a.old_plans_from, None);
         assert_eq!(b.mechanism, Mechanism::OldPlanMarginPathExisted);
         let c = collision(
             &[(4.0, "every OCP infeasible with l_SM = 3.00 m: plan with l_SM = 1.20 m"), (4.5, rest), (5.0, rest)],

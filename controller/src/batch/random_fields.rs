@@ -171,7 +171,7 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// steering limit, the margin oracle's verdict.
 fn account_cells(a: &FailureAccount) -> String {
     format!(
-        "{},{:.2},{:.2},{},{},{},{},{},{},{},{}",
+        "{},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{}",
         a.mechanism.key(),
         a.t,
         a.speed,
@@ -182,7 +182,9 @@ fn account_cells(a: &FailureAccount) -> String {
         a.braking,
         opt(a.least_margin, 2),
         a.steering_at_limit,
-        a.margin_path.map(verdict_name).unwrap_or_default()
+        a.margin_path.map(verdict_name).unwrap_or_default(),
+        opt(a.old_plans_from, 2),
+        a.escape_when_old_plans_began.map(verdict_name).unwrap_or_default()
     )
 }
 
@@ -202,7 +204,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut csv = String::from(
         "run,seed,status,outcome,ended_by,sim_time [s],time_to_target [s],min_clearance [m],min_tire_load [N],\
          obstacles,oracle_speed [m/s],oracle_contact,oracle_soft,class,mechanism,event_t [s],event_speed [m/s],\
-         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin\n",
+         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin,old_plans_from [s],oracle_escape\n",
     );
     let mut counts = vec![[0usize; 4]; OUTCOMES.len()];
     let (mut over, mut panicked, mut errors) = (0, 0, 0);
@@ -210,6 +212,8 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut failures = Vec::new();
     // Failures per mechanism and class (failure::Mechanism::ALL x Class).
     let mut mechanisms = [[0usize; 3]; Mechanism::ALL.len()];
+    // Collisions on old plans by the escape oracle's verdict (path, no path, undecided) and class.
+    let mut escapes = [[0usize; 3]; 3];
     for (rec, run) in &parsed {
         let seed = rec.meta.get("seed").and_then(|s| s.as_u64()).unwrap_or_default();
         let status = match rec.status {
@@ -225,7 +229,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             Status::Done => {}
         }
         let Some(run) = run else {
-            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(22));
+            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(24));
             continue;
         };
         for (i, v) in [run.oracle.contact, run.oracle.soft].into_iter().enumerate() {
@@ -249,6 +253,9 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             if let Some(a) = &run.account {
                 let m = Mechanism::ALL.iter().position(|&m| m == a.mechanism).unwrap_or(0);
                 mechanisms[m][c as usize] += 1;
+                if let Some(v) = a.escape_when_old_plans_began {
+                    escapes[v as usize][c as usize] += 1;
+                }
             }
         }
         let acc = run.account.as_ref().filter(|_| class.is_some());
@@ -269,7 +276,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             class
                 .map(|c| serde_json::to_value(c).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
                 .unwrap_or_default(),
-            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,".into())
+            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,,,".into())
         );
     }
     let expected: Vec<String> = (0..study.n).map(run_id).collect();
@@ -349,22 +356,44 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             }
             md.push('\n');
         }
+        if escapes.iter().flatten().any(|&n| n > 0) {
+            md.push_str(
+                "Collisions on old plans: from the plant's state at the first of the old steps (the step from \
+                 which no OCP solved until the contact), the contact oracle once more. \"path\": the truck could \
+                 still have avoided contact when its OCPs stopped solving; \"no path\": it was already lost.\n\n\
+                 | escape when the old plans began | collisions | no drivable path | the controller's failure | oracle undecided |\n\
+                 |---|---:|---:|---:|---:|\n",
+            );
+            for (v, c) in [Verdict::Path, Verdict::NoPath, Verdict::Undecided].iter().zip(&escapes) {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} |",
+                    verdict_name(*v).replace('_', " "),
+                    c.iter().sum::<usize>(),
+                    c[0],
+                    c[1],
+                    c[2]
+                );
+            }
+            md.push('\n');
+        }
         md.push_str(
             "## Failures\n\nEvent: first contact (collision), least body clearance (soft collision), least wheel load \
              (lift-offs), closest approach to the target (task incomplete), the end (time-out). Fall-back steps: of \
              the MPC steps in the 2.5 s before it; least l_SM: of their reduced-margin plans. Margin way: the oracle's answer for a way keeping l_SM less the \
-             body's half-width.\n\n\
+             body's half-width. Escape at old plans: the contact oracle from the state where the old plans began \
+             (constant-speed collisions).\n\n\
              | run | seed | outcome | ended by | t [s] | min body clearance [m] | class | event t [s] | speed [m/s] \
-             | fall-back steps | least l_SM [m] | at steering limit | margin way | mechanism |\n",
+             | fall-back steps | least l_SM [m] | at steering limit | margin way | escape at old plans | mechanism |\n",
         );
-        md.push_str("|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---|---|---|\n");
+        md.push_str("|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---|---|---|---|\n");
         for (rec, run) in &parsed {
             let Some(run) = run else { continue };
             let Some(c) = classify(run).filter(|_| rec.status == Status::Done) else { continue };
             let a = run.account.as_ref();
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 rec.id,
                 run.seed,
                 run.outcome.as_deref().unwrap_or("").replace('_', " "),
@@ -378,6 +407,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                 opt(a.and_then(|a| a.least_margin), 2),
                 a.map(|a| if a.steering_at_limit { "yes" } else { "no" }).unwrap_or_default(),
                 a.and_then(|a| a.margin_path).map(verdict_name).unwrap_or_default().replace('_', " "),
+                a.and_then(|a| a.escape_when_old_plans_began).map(verdict_name).unwrap_or_default().replace('_', " "),
                 a.map(|a| a.mechanism.label()).unwrap_or_default()
             );
         }
@@ -480,17 +510,19 @@ mod tests {
             mechanism: Mechanism::ReducedMarginMarginPathExisted,
             least_margin: Some(1.4),
             old_plan_at_event: false,
+            old_plans_from: None,
+            escape_when_old_plans_began: None,
         })
         .unwrap();
         let t = tables(&study, &records);
         let why = format!("| {} | 1 | 0 | 1 | 0 |", Mechanism::ReducedMarginMarginPathExisted.label());
         assert!(t.md.contains(&why), "{}", t.md);
-        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | 1.40 | no | path |"), "{}", t.md);
+        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | 1.40 | no | path |  |"), "{}", t.md);
         // Every CSV line has the header's columns.
         let cols = t.csv.lines().next().unwrap().split(',').count();
         assert!(t.csv.lines().all(|l| l.split(',').count() == cols), "{}", t.csv);
         assert!(
-            t.csv.contains(",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path\n"),
+            t.csv.contains(",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path,,\n"),
             "{}",
             t.csv
         );

@@ -431,8 +431,20 @@ fn field_run(
         _ => None,
     };
     let (tx, ty, _) = sc.target_point();
-    let account =
+    let mut account =
         crate::batch::failure::account(s.outcome, &res.samples, &res.plans, res.steering_limit, (tx, ty), margin_path);
+    // A constant-speed collision on old plans: from the plant's state where the old plans
+    // began, the contact oracle once more (at constant speed the question is the oracle's own).
+    if let Some(a) = account.as_mut().filter(|_| s.outcome == Outcome::Collision) {
+        let from = a.old_plans_from.filter(|_| study.controller == ControllerKind::ConstantSpeed);
+        if let Some(q) = from.and_then(|t0| res.samples.iter().find(|q| q.t >= t0 - 1e-9)) {
+            let o = &q.out;
+            let x0 = [o.x, o.y, o.psi, o.v, o.yaw_rate, q.steering];
+            let r = oracle::search_from(&sc, &OracleSettings { clearance: 0.0, ..os.clone() }, x0);
+            write(&ctx.dir.join("oracle-escape.json"), serde_json::to_vec_pretty(&r)?)?;
+            a.escape_when_old_plans_began = Some(r.verdict);
+        }
+    }
     let name = |v: serde_json::Value| v.as_str().map(String::from);
     let data = random_fields::FieldRun {
         seed,
