@@ -123,6 +123,13 @@ pub struct FailureAccount {
     pub old_plans_from: Option<f64>,
     #[serde(default)]
     pub escape_when_old_plans_began: Option<Verdict>,
+    /// Constant-speed collisions (asked by the caller): the latest MPC step at or before the
+    /// event from whose plant state the contact oracle still finds a way [s], and the kind of
+    /// plan that step chose ([`plan_kind`]): where the truck was last not yet lost.
+    #[serde(default)]
+    pub last_escape: Option<f64>,
+    #[serde(default)]
+    pub last_escape_plan: Option<String>,
     /// The last MPC step at or before the event whose plan kept the full margin [s].
     pub last_full_plan: Option<f64>,
     /// Closest approach of the front centre to the target [m] (task incomplete).
@@ -131,6 +138,17 @@ pub struct FailureAccount {
     /// half-width) between the body and every obstacle, asked for contact failures.
     pub margin_path: Option<Verdict>,
     pub mechanism: Mechanism,
+}
+
+/// What a step's plan was: `full margin` (an OCP solved with l_SM), `reduced margin` (a
+/// new plan with less), or `old plan` (no OCP solved: the rest of the previous plan, the
+/// steering held, a least-violation plan).
+pub fn plan_kind(p: &StepPlan) -> &'static str {
+    match p.failsafe.as_deref() {
+        None => "full margin",
+        Some(f) if f.contains("plan with l_SM") => "reduced margin",
+        Some(_) => "old plan",
+    }
 }
 
 /// The event's sample index of a failed run.
@@ -218,6 +236,8 @@ pub fn account(
         old_plan_at_event,
         old_plans_from,
         escape_when_old_plans_began: None,
+        last_escape: None,
+        last_escape_plan: None,
         last_full_plan: plans.iter().filter(|p| p.t <= e.t + 1e-9 && p.failsafe.is_none()).map(|p| p.t).last(),
         target_distance: (outcome == Outcome::TaskIncomplete).then(|| (e.out.x - target.0).hypot(e.out.y - target.1)),
         margin_path,
@@ -295,6 +315,12 @@ mod tests {
         let b = collision(&[(4.0, rest), (4.5, rest), (5.0, rest)], Some(Verdict::Path));
         assert_eq!((b.old_plan_at_event, b.least_margin, b.old_plans_from), (true, None, Some(4.0)));
         assert_eq!(a.old_plans_from, None);
+        let kinds: Vec<&str> =
+            [None, Some("x: plan with l_SM = 1.40 m"), Some("no OCP solved: rest of the previous plan")]
+                .iter()
+                .map(|f| plan_kind(&plan(0.0, *f)))
+                .collect();
+        assert_eq!(kinds, ["full margin", "reduced margin", "old plan"]);
         assert_eq!(b.mechanism, Mechanism::OldPlanMarginPathExisted);
         let c = collision(
             &[(4.0, "every OCP infeasible with l_SM = 3.00 m: plan with l_SM = 1.20 m"), (4.5, rest), (5.0, rest)],

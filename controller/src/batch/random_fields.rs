@@ -171,7 +171,7 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// steering limit, the margin oracle's verdict.
 fn account_cells(a: &FailureAccount) -> String {
     format!(
-        "{},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{}",
+        "{},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{},{},{}",
         a.mechanism.key(),
         a.t,
         a.speed,
@@ -184,7 +184,9 @@ fn account_cells(a: &FailureAccount) -> String {
         a.steering_at_limit,
         a.margin_path.map(verdict_name).unwrap_or_default(),
         opt(a.old_plans_from, 2),
-        a.escape_when_old_plans_began.map(verdict_name).unwrap_or_default()
+        a.escape_when_old_plans_began.map(verdict_name).unwrap_or_default(),
+        opt(a.last_escape, 2),
+        a.last_escape_plan.as_deref().unwrap_or_default()
     )
 }
 
@@ -204,7 +206,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut csv = String::from(
         "run,seed,status,outcome,ended_by,sim_time [s],time_to_target [s],min_clearance [m],min_tire_load [N],\
          obstacles,oracle_speed [m/s],oracle_contact,oracle_soft,class,mechanism,event_t [s],event_speed [m/s],\
-         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin,old_plans_from [s],oracle_escape\n",
+         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin,old_plans_from [s],oracle_escape,last_escape [s],last_escape_plan\n",
     );
     let mut counts = vec![[0usize; 4]; OUTCOMES.len()];
     let (mut over, mut panicked, mut errors) = (0, 0, 0);
@@ -214,6 +216,9 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut mechanisms = [[0usize; 3]; Mechanism::ALL.len()];
     // Collisions on old plans by the escape oracle's verdict (path, no path, undecided) and class.
     let mut escapes = [[0usize; 3]; 3];
+    // Constant-speed collisions asked for their last escape: (plan kind there, class, time
+    // from there to the contact).
+    let mut last_escapes: Vec<(String, usize, Option<f64>)> = Vec::new();
     for (rec, run) in &parsed {
         let seed = rec.meta.get("seed").and_then(|s| s.as_u64()).unwrap_or_default();
         let status = match rec.status {
@@ -229,7 +234,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             Status::Done => {}
         }
         let Some(run) = run else {
-            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(24));
+            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(26));
             continue;
         };
         for (i, v) in [run.oracle.contact, run.oracle.soft].into_iter().enumerate() {
@@ -256,6 +261,10 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                 if let Some(v) = a.escape_when_old_plans_began {
                     escapes[v as usize][c as usize] += 1;
                 }
+                if run.outcome.as_deref() == Some("collision") && study.controller == ControllerKind::ConstantSpeed {
+                    let kind = a.last_escape_plan.clone().unwrap_or_else(|| "none found".into());
+                    last_escapes.push((kind, c as usize, a.last_escape.map(|t0| a.t - t0)));
+                }
             }
         }
         let acc = run.account.as_ref().filter(|_| class.is_some());
@@ -276,7 +285,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             class
                 .map(|c| serde_json::to_value(c).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
                 .unwrap_or_default(),
-            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,,,".into())
+            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,,,,,".into())
         );
     }
     let expected: Vec<String> = (0..study.n).map(run_id).collect();
@@ -377,14 +386,38 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             }
             md.push('\n');
         }
+        if !last_escapes.is_empty() {
+            md.push_str(
+                "Constant-speed collisions: the contact oracle from the plant's state at each MPC step before the \
+                 contact, latest first; the last step from which a way still existed, and what the controller \
+                 planned there.\n\n\
+                 | plan at the last step with a way out | collisions | no drivable path | the controller's failure \
+                 | time from there to contact, median (range) [s] |\n|---|---:|---:|---:|---|\n",
+            );
+            for kind in ["full margin", "reduced margin", "old plan", "none found"] {
+                let rows: Vec<&(String, usize, Option<f64>)> = last_escapes.iter().filter(|r| r.0 == kind).collect();
+                if rows.is_empty() {
+                    continue;
+                }
+                let mut dt: Vec<f64> = rows.iter().filter_map(|r| r.2).collect();
+                dt.sort_by(f64::total_cmp);
+                let span = match (dt.first(), dt.last()) {
+                    (Some(lo), Some(hi)) => format!("{:.2} ({lo:.2}-{hi:.2})", dt[dt.len() / 2]),
+                    _ => String::new(),
+                };
+                let n = |c: usize| rows.iter().filter(|r| r.1 == c).count();
+                let _ = writeln!(md, "| {kind} | {} | {} | {} | {span} |", rows.len(), n(0), n(1));
+            }
+            md.push('\n');
+        }
         md.push_str(
             "## Failures\n\nEvent: first contact (collision), least body clearance (soft collision), least wheel load \
              (lift-offs), closest approach to the target (task incomplete), the end (time-out). Fall-back steps: of \
              the MPC steps in the 2.5 s before it; least l_SM: of their reduced-margin plans. Margin way: the oracle's answer for a way keeping l_SM less the \
-             body's half-width. Escape at old plans: the contact oracle from the state where the old plans began \
-             (constant-speed collisions).\n\n\
+             body's half-width. Last way out: the time from the last MPC step from whose state the contact oracle \
+             still found a way to the contact, and that step's plan (constant-speed collisions).\n\n\
              | run | seed | outcome | ended by | t [s] | min body clearance [m] | class | event t [s] | speed [m/s] \
-             | fall-back steps | least l_SM [m] | at steering limit | margin way | escape at old plans | mechanism |\n",
+             | fall-back steps | least l_SM [m] | at steering limit | margin way | last way out [s before] | mechanism |\n",
         );
         md.push_str("|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---|---|---|---|\n");
         for (rec, run) in &parsed {
@@ -407,7 +440,8 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                 opt(a.and_then(|a| a.least_margin), 2),
                 a.map(|a| if a.steering_at_limit { "yes" } else { "no" }).unwrap_or_default(),
                 a.and_then(|a| a.margin_path).map(verdict_name).unwrap_or_default().replace('_', " "),
-                a.and_then(|a| a.escape_when_old_plans_began).map(verdict_name).unwrap_or_default().replace('_', " "),
+                a.and_then(|a| Some(format!("{:.2} ({})", a.t - a.last_escape?, a.last_escape_plan.as_deref()?)))
+                    .unwrap_or_default(),
                 a.map(|a| a.mechanism.label()).unwrap_or_default()
             );
         }
@@ -512,17 +546,22 @@ mod tests {
             old_plan_at_event: false,
             old_plans_from: None,
             escape_when_old_plans_began: None,
+            last_escape: Some(10.5),
+            last_escape_plan: Some("full margin".into()),
         })
         .unwrap();
         let t = tables(&study, &records);
         let why = format!("| {} | 1 | 0 | 1 | 0 |", Mechanism::ReducedMarginMarginPathExisted.label());
         assert!(t.md.contains(&why), "{}", t.md);
-        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | 1.40 | no | path |  |"), "{}", t.md);
+        assert!(t.md.contains("| 12.34 | 15.0 | 3 of 6 | 1.40 | no | path | 1.84 (full margin) |"), "{}", t.md);
+        assert!(t.md.contains("| full margin | 1 | 0 | 1 | 1.84 (1.84-1.84) |"), "{}", t.md);
         // Every CSV line has the header's columns.
         let cols = t.csv.lines().next().unwrap().split(',').count();
         assert!(t.csv.lines().all(|l| l.split(',').count() == cols), "{}", t.csv);
         assert!(
-            t.csv.contains(",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path,,\n"),
+            t.csv.contains(
+                ",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path,,,10.50,full margin\n"
+            ),
             "{}",
             t.csv
         );

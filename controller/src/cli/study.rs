@@ -433,16 +433,29 @@ fn field_run(
     let (tx, ty, _) = sc.target_point();
     let mut account =
         crate::batch::failure::account(s.outcome, &res.samples, &res.plans, res.steering_limit, (tx, ty), margin_path);
-    // A constant-speed collision on old plans: from the plant's state where the old plans
-    // began, the contact oracle once more (at constant speed the question is the oracle's own).
+    // A constant-speed collision: the contact oracle from the plant's state at each MPC step
+    // before it, latest first, until one finds a way (at constant speed the question is the
+    // oracle's own): where was the truck last not yet lost, and what did it plan there?
     if let Some(a) = account.as_mut().filter(|_| s.outcome == Outcome::Collision) {
-        let from = a.old_plans_from.filter(|_| study.controller == ControllerKind::ConstantSpeed);
-        if let Some(q) = from.and_then(|t0| res.samples.iter().find(|q| q.t >= t0 - 1e-9)) {
-            let o = &q.out;
-            let x0 = [o.x, o.y, o.psi, o.v, o.yaw_rate, q.steering];
-            let r = oracle::search_from(&sc, &OracleSettings { clearance: 0.0, ..os.clone() }, x0);
-            write(&ctx.dir.join("oracle-escape.json"), serde_json::to_vec_pretty(&r)?)?;
-            a.escape_when_old_plans_began = Some(r.verdict);
+        if study.controller == ControllerKind::ConstantSpeed {
+            let settings = OracleSettings { clearance: 0.0, ..os.clone() };
+            for p in res.plans.iter().rev().filter(|p| p.t <= a.t + 1e-9) {
+                let Some(q) = res.samples.iter().find(|q| q.t >= p.t - 1e-9) else { continue };
+                let o = &q.out;
+                let r = oracle::search_from(&sc, &settings, [o.x, o.y, o.psi, o.v, o.yaw_rate, q.steering]);
+                if a.old_plans_from.is_some_and(|t0| (t0 - p.t).abs() < 1e-9) {
+                    a.escape_when_old_plans_began = Some(r.verdict);
+                }
+                if r.verdict == Verdict::Path {
+                    a.last_escape = Some(p.t);
+                    a.last_escape_plan = Some(crate::batch::failure::plan_kind(p).to_string());
+                    write(
+                        &ctx.dir.join("oracle-escape.json"),
+                        serde_json::to_vec_pretty(&serde_json::json!({ "t": p.t, "search": r }))?,
+                    )?;
+                    break;
+                }
+            }
         }
     }
     let name = |v: serde_json::Value| v.as_str().map(String::from);
