@@ -238,7 +238,7 @@ pub fn account(
         escape_when_old_plans_began: None,
         last_escape: None,
         last_escape_plan: None,
-        last_full_plan: plans.iter().filter(|p| p.t <= e.t + 1e-9 && p.failsafe.is_none()).map(|p| p.t).last(),
+        last_full_plan: plans.iter().rev().find(|p| p.t <= e.t + 1e-9 && p.failsafe.is_none()).map(|p| p.t),
         target_distance: (outcome == Outcome::TaskIncomplete).then(|| (e.out.x - target.0).hypot(e.out.y - target.1)),
         margin_path,
         mechanism,
