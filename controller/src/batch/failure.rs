@@ -116,20 +116,17 @@ pub struct FailureAccount {
     #[serde(default)]
     pub old_plan_at_event: bool,
     /// With an old plan at the event: the step that began the unbroken run of old steps up to
-    /// it [s], and (constant-speed collisions, asked by the caller) the oracle's answer from
-    /// the plant's state there: could the truck still have avoided contact when its OCPs
-    /// stopped solving?
+    /// it [s].
     #[serde(default)]
     pub old_plans_from: Option<f64>,
-    #[serde(default)]
-    pub escape_when_old_plans_began: Option<Verdict>,
     /// Constant-speed collisions (asked by the caller): the latest MPC step at or before the
     /// event from whose plant state the contact oracle still finds a way [s], and the kind of
-    /// plan that step chose ([`plan_kind`]): where the truck was last not yet lost.
+    /// plan that step chose: where the truck was last not yet lost. A way out after
+    /// `old_plans_from` means the truck could still escape when its OCPs stopped solving.
     #[serde(default)]
     pub last_escape: Option<f64>,
     #[serde(default)]
-    pub last_escape_plan: Option<String>,
+    pub last_escape_plan: Option<PlanKind>,
     /// The last MPC step at or before the event whose plan kept the full margin [s].
     pub last_full_plan: Option<f64>,
     /// Closest approach of the front centre to the target [m] (task incomplete).
@@ -140,14 +137,36 @@ pub struct FailureAccount {
     pub mechanism: Mechanism,
 }
 
-/// What a step's plan was: `full margin` (an OCP solved with l_SM), `reduced margin` (a
-/// new plan with less), or `old plan` (no OCP solved: the rest of the previous plan, the
-/// steering held, a least-violation plan).
-pub fn plan_kind(p: &StepPlan) -> &'static str {
-    match p.failsafe.as_deref() {
-        None => "full margin",
-        Some(f) if f.contains("plan with l_SM") => "reduced margin",
-        Some(_) => "old plan",
+/// What a step's plan was, read from its fall-back note.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlanKind {
+    /// An OCP solved with the full l_SM.
+    #[serde(rename = "full margin")]
+    FullMargin,
+    /// A new plan with a reduced l_SM.
+    #[serde(rename = "reduced margin")]
+    ReducedMargin,
+    /// No OCP solved: the rest of the previous plan, the steering held, a least-violation
+    /// plan (with or without braking).
+    #[serde(rename = "old plan")]
+    OldPlan,
+}
+
+impl PlanKind {
+    pub fn of(p: &StepPlan) -> Self {
+        match p.failsafe.as_deref() {
+            None => Self::FullMargin,
+            Some(f) if f.contains("plan with l_SM") => Self::ReducedMargin,
+            Some(_) => Self::OldPlan,
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::FullMargin => "full margin",
+            Self::ReducedMargin => "reduced margin",
+            Self::OldPlan => "old plan",
+        }
     }
 }
 
@@ -184,12 +203,11 @@ pub fn account(
     let window: Vec<&StepPlan> = plans.iter().filter(|p| p.t <= e.t + 1e-9 && p.t > e.t - WINDOW - 1e-9).collect();
     let kind = |p: &StepPlan, pat: &str| p.failsafe.as_deref().is_some_and(|f| f.contains(pat));
     let count = |pat: &str| window.iter().filter(|p| kind(p, pat)).count();
-    let fallback_steps = window.iter().filter(|p| p.failsafe.is_some()).count();
+    let fallback_steps = window.iter().filter(|p| PlanKind::of(p) != PlanKind::FullMargin).count();
     let steering_at_limit = steering_limit.is_some_and(|lim| {
         samples[..=i].iter().rev().take_while(|s| s.t >= e.t - 1.0).any(|s| s.steering.abs() >= AT_LIMIT * lim)
     });
-    let old =
-        |p: &StepPlan| kind(p, "rest of the previous plan") || kind(p, "steering held") || kind(p, "least-violation");
+    let old = |p: &StepPlan| PlanKind::of(p) == PlanKind::OldPlan;
     let old_steps = window.iter().filter(|p| old(p)).count();
     let old_plan_at_event = window.last().is_some_and(|p| old(p));
     let before: Vec<&StepPlan> = plans.iter().filter(|p| p.t <= e.t + 1e-9).collect();
@@ -235,7 +253,6 @@ pub fn account(
         least_margin,
         old_plan_at_event,
         old_plans_from,
-        escape_when_old_plans_began: None,
         last_escape: None,
         last_escape_plan: None,
         last_full_plan: plans.iter().rev().find(|p| p.t <= e.t + 1e-9 && p.failsafe.is_none()).map(|p| p.t),
@@ -318,7 +335,7 @@ mod tests {
         let kinds: Vec<&str> =
             [None, Some("x: plan with l_SM = 1.40 m"), Some("no OCP solved: rest of the previous plan")]
                 .iter()
-                .map(|f| plan_kind(&plan(0.0, *f)))
+                .map(|f| PlanKind::of(&plan(0.0, *f)).label())
                 .collect();
         assert_eq!(kinds, ["full margin", "reduced margin", "old plan"]);
         assert_eq!(b.mechanism, Mechanism::OldPlanMarginPathExisted);

@@ -5,7 +5,7 @@
 //! records alone, so a merge of shards writes the same bytes as an unsharded study; the
 //! `agv` CLI executes the runs (`cli/study.rs`).
 
-use super::failure::{FailureAccount, Mechanism};
+use super::failure::{FailureAccount, Mechanism, PlanKind};
 use super::{Record, RunSpec, Status};
 use crate::control::ControllerKind;
 use crate::nlp::NlpSolverKind;
@@ -171,7 +171,7 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// steering limit, the margin oracle's verdict.
 fn account_cells(a: &FailureAccount) -> String {
     format!(
-        "{},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{},{}",
         a.mechanism.key(),
         a.t,
         a.speed,
@@ -184,9 +184,8 @@ fn account_cells(a: &FailureAccount) -> String {
         a.steering_at_limit,
         a.margin_path.map(verdict_name).unwrap_or_default(),
         opt(a.old_plans_from, 2),
-        a.escape_when_old_plans_began.map(verdict_name).unwrap_or_default(),
         opt(a.last_escape, 2),
-        a.last_escape_plan.as_deref().unwrap_or_default()
+        a.last_escape_plan.map(PlanKind::label).unwrap_or_default()
     )
 }
 
@@ -206,7 +205,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut csv = String::from(
         "run,seed,status,outcome,ended_by,sim_time [s],time_to_target [s],min_clearance [m],min_tire_load [N],\
          obstacles,oracle_speed [m/s],oracle_contact,oracle_soft,class,mechanism,event_t [s],event_speed [m/s],\
-         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin,old_plans_from [s],oracle_escape,last_escape [s],last_escape_plan\n",
+         fallback_steps,steps,reduced_margin_steps,rest_of_plan_steps,braking_steps,least_margin [m],steering_at_limit,oracle_margin,old_plans_from [s],last_escape [s],last_escape_plan\n",
     );
     let mut counts = vec![[0usize; 4]; OUTCOMES.len()];
     let (mut over, mut panicked, mut errors) = (0, 0, 0);
@@ -214,11 +213,9 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
     let mut failures = Vec::new();
     // Failures per mechanism and class (failure::Mechanism::ALL x Class).
     let mut mechanisms = [[0usize; 3]; Mechanism::ALL.len()];
-    // Collisions on old plans by the escape oracle's verdict (path, no path, undecided) and class.
-    let mut escapes = [[0usize; 3]; 3];
-    // Constant-speed collisions asked for their last escape: (plan kind there, class, time
-    // from there to the contact).
-    let mut last_escapes: Vec<(String, usize, Option<f64>)> = Vec::new();
+    // Constant-speed collisions asked for their last escape: (plan kind there, none if no
+    // step had one; class; time from there to the contact).
+    let mut last_escapes: Vec<(Option<PlanKind>, usize, Option<f64>)> = Vec::new();
     for (rec, run) in &parsed {
         let seed = rec.meta.get("seed").and_then(|s| s.as_u64()).unwrap_or_default();
         let status = match rec.status {
@@ -234,7 +231,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             Status::Done => {}
         }
         let Some(run) = run else {
-            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(26));
+            let _ = writeln!(csv, "{},{seed},{status}{}", rec.id, ",".repeat(25));
             continue;
         };
         for (i, v) in [run.oracle.contact, run.oracle.soft].into_iter().enumerate() {
@@ -258,12 +255,8 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             if let Some(a) = &run.account {
                 let m = Mechanism::ALL.iter().position(|&m| m == a.mechanism).unwrap_or(0);
                 mechanisms[m][c as usize] += 1;
-                if let Some(v) = a.escape_when_old_plans_began {
-                    escapes[v as usize][c as usize] += 1;
-                }
                 if run.outcome.as_deref() == Some("collision") && study.controller == ControllerKind::ConstantSpeed {
-                    let kind = a.last_escape_plan.clone().unwrap_or_else(|| "none found".into());
-                    last_escapes.push((kind, c as usize, a.last_escape.map(|t0| a.t - t0)));
+                    last_escapes.push((a.last_escape_plan, c as usize, a.last_escape.map(|t0| a.t - t0)));
                 }
             }
         }
@@ -285,7 +278,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             class
                 .map(|c| serde_json::to_value(c).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
                 .unwrap_or_default(),
-            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,,,,,".into())
+            acc.map(account_cells).unwrap_or_else(|| ",,,,,,,,,,,,,".into())
         );
     }
     let expected: Vec<String> = (0..study.n).map(run_id).collect();
@@ -365,27 +358,6 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
             }
             md.push('\n');
         }
-        if escapes.iter().flatten().any(|&n| n > 0) {
-            md.push_str(
-                "Collisions on old plans: from the plant's state at the first of the old steps (the step from \
-                 which no OCP solved until the contact), the contact oracle once more. \"path\": the truck could \
-                 still have avoided contact when its OCPs stopped solving; \"no path\": it was already lost.\n\n\
-                 | escape when the old plans began | collisions | no drivable path | the controller's failure | oracle undecided |\n\
-                 |---|---:|---:|---:|---:|\n",
-            );
-            for (v, c) in [Verdict::Path, Verdict::NoPath, Verdict::Undecided].iter().zip(&escapes) {
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {} | {} | {} |",
-                    verdict_name(*v).replace('_', " "),
-                    c.iter().sum::<usize>(),
-                    c[0],
-                    c[1],
-                    c[2]
-                );
-            }
-            md.push('\n');
-        }
         if !last_escapes.is_empty() {
             md.push_str(
                 "Constant-speed collisions: the contact oracle from the plant's state at each MPC step before the \
@@ -394,8 +366,9 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                  | plan at the last step with a way out | collisions | no drivable path | the controller's failure \
                  | time from there to contact, median (range) [s] |\n|---|---:|---:|---:|---|\n",
             );
-            for kind in ["full margin", "reduced margin", "old plan", "none found"] {
-                let rows: Vec<&(String, usize, Option<f64>)> = last_escapes.iter().filter(|r| r.0 == kind).collect();
+            let kinds = [Some(PlanKind::FullMargin), Some(PlanKind::ReducedMargin), Some(PlanKind::OldPlan), None];
+            for kind in kinds {
+                let rows: Vec<_> = last_escapes.iter().filter(|r| r.0 == kind).collect();
                 if rows.is_empty() {
                     continue;
                 }
@@ -406,7 +379,8 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                     _ => String::new(),
                 };
                 let n = |c: usize| rows.iter().filter(|r| r.1 == c).count();
-                let _ = writeln!(md, "| {kind} | {} | {} | {} | {span} |", rows.len(), n(0), n(1));
+                let label = kind.map_or("none found", PlanKind::label);
+                let _ = writeln!(md, "| {label} | {} | {} | {} | {span} |", rows.len(), n(0), n(1));
             }
             md.push('\n');
         }
@@ -440,7 +414,7 @@ pub fn tables(study: &Study, records: &[Record]) -> Tables {
                 opt(a.and_then(|a| a.least_margin), 2),
                 a.map(|a| if a.steering_at_limit { "yes" } else { "no" }).unwrap_or_default(),
                 a.and_then(|a| a.margin_path).map(verdict_name).unwrap_or_default().replace('_', " "),
-                a.and_then(|a| Some(format!("{:.2} ({})", a.t - a.last_escape?, a.last_escape_plan.as_deref()?)))
+                a.and_then(|a| Some(format!("{:.2} ({})", a.t - a.last_escape?, a.last_escape_plan?.label())))
                     .unwrap_or_default(),
                 a.map(|a| a.mechanism.label()).unwrap_or_default()
             );
@@ -545,9 +519,8 @@ mod tests {
             least_margin: Some(1.4),
             old_plan_at_event: false,
             old_plans_from: None,
-            escape_when_old_plans_began: None,
             last_escape: Some(10.5),
-            last_escape_plan: Some("full margin".into()),
+            last_escape_plan: Some(PlanKind::FullMargin),
         })
         .unwrap();
         let t = tables(&study, &records);
@@ -560,7 +533,7 @@ mod tests {
         assert!(t.csv.lines().all(|l| l.split(',').count() == cols), "{}", t.csv);
         assert!(
             t.csv.contains(
-                ",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path,,,10.50,full margin\n"
+                ",reduced_margin_margin_path_existed,12.34,15.00,3,6,1,2,0,1.40,false,path,,10.50,full margin\n"
             ),
             "{}",
             t.csv

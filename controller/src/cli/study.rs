@@ -443,12 +443,9 @@ fn field_run(
                 let Some(q) = res.samples.iter().find(|q| q.t >= p.t - 1e-9) else { continue };
                 let o = &q.out;
                 let r = oracle::search_from(&sc, &settings, [o.x, o.y, o.psi, o.v, o.yaw_rate, q.steering]);
-                if a.old_plans_from.is_some_and(|t0| (t0 - p.t).abs() < 1e-9) {
-                    a.escape_when_old_plans_began = Some(r.verdict);
-                }
                 if r.verdict == Verdict::Path {
                     a.last_escape = Some(p.t);
-                    a.last_escape_plan = Some(crate::batch::failure::plan_kind(p).to_string());
+                    a.last_escape_plan = Some(crate::batch::failure::PlanKind::of(p));
                     write(
                         &ctx.dir.join("oracle-escape.json"),
                         serde_json::to_vec_pretty(&serde_json::json!({ "t": p.t, "search": r }))?,
