@@ -234,8 +234,14 @@ fn main() -> Result<()> {
     // most) instead of the looser 1e-4 of the default: at 1e-4 it stopped on Ch. 6 (1 x 8)
     // 1.1e-4 above the optimum, creeping along a direction of negative curvature
     // (docs/results/realtime.md, section 0).
+    // The interior point's barrier update is the MPC's (`mpc_nlp_settings`: the adaptive
+    // update, which the closed loop runs), so the headline times the solver as the MPC
+    // configures it; `AGV_IPM_MU_STRATEGY=monotone` gives the solver's own default.
     let mut settings = SqpSettings::default();
+    let mpc = agv::mpc::driver::mpc_nlp_settings().ipm;
     let mut ipm = IpmSettings {
+        mu_strategy: mpc.mu_strategy,
+        mu_strategy_warm: mpc.mu_strategy_warm,
         tol_stationarity: 1e-8,
         tol_complementarity: 1e-8,
         acceptable_stationarity: 1e-6,

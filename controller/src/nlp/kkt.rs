@@ -31,6 +31,10 @@ pub(crate) struct Kkt {
     hess_scatter: Vec<(usize, usize, usize)>,
     /// Position of each Jacobian entry (or `usize::MAX` for a fixed variable's column).
     jac_pos: Vec<usize>,
+    /// The strict upper triangle by rows: row k's entries (column, position in `values`) at
+    /// `upper_rows[upper_ptr[k]..upper_ptr[k + 1]]`, columns increasing (for [`Kkt::multiply`]).
+    upper_ptr: Vec<usize>,
+    upper_rows: Vec<(u32, u32)>,
     ldl: Ldl,
 }
 
@@ -60,28 +64,25 @@ impl Kkt {
         }
         coords.extend(hess_contrib.iter().map(|c| (c.0, c.1)));
         let jac = nlp.jac_structure();
-        for &(i, j) in jac {
-            if j < n && i < m && col_of_var[j] != usize::MAX {
-                coords.push((col_of_var[j], nf + i));
-            }
-        }
-        let mut pos = coords.clone();
-        pos.sort_unstable_by_key(|&(r, c)| (c, r));
-        pos.dedup();
-        let (colptr, rowval) = super::csc_pattern(&pos, dim);
-        let find = |r: usize, c: usize| super::csc_find(&colptr, &rowval, r, c);
-        let diag = (0..dim).map(|j| find(j, j)).collect();
-        let hess_scatter = hess_contrib.iter().map(|&(r, c, bi, li)| (bi, li, find(r, c))).collect();
-        let jac_pos =
-            jac.iter()
-                .map(|&(i, j)| {
-                    if j < n && i < m && col_of_var[j] != usize::MAX {
-                        find(col_of_var[j], nf + i)
-                    } else {
-                        usize::MAX
-                    }
-                })
-                .collect();
+        let jac_used = |&(i, j): &(usize, usize)| j < n && i < m && col_of_var[j] != usize::MAX;
+        coords.extend(jac.iter().filter(|e| jac_used(e)).map(|&(i, j)| (col_of_var[j], nf + i)));
+        let (colptr, rowval, slot) = super::csc_of_coords(&coords, dim, dim);
+        let diag = slot[..dim].to_vec();
+        let nh = hess_contrib.len();
+        let hess_scatter =
+            hess_contrib.iter().zip(&slot[dim..dim + nh]).map(|(&(_, _, bi, li), &p)| (bi, li, p)).collect();
+        let mut q = dim + nh;
+        let jac_pos = jac
+            .iter()
+            .map(|e| {
+                if jac_used(e) {
+                    q += 1;
+                    slot[q - 1]
+                } else {
+                    usize::MAX
+                }
+            })
+            .collect();
         let ldl = Ldl::new(dim, &colptr, &rowval)?;
         log::debug!(
             "kkt dim={dim} nnz(upper)={} nnz(L)={} (multiply-adds, max column) of a factorisation={:?}",
@@ -90,7 +91,30 @@ impl Kkt {
             ldl.work()
         );
         let values = vec![0.0; rowval.len()];
-        Ok(Self { nf, m, colptr, rowval, values, diag, hess_scatter, jac_pos, ldl })
+        let mut upper_ptr = vec![0usize; dim + 1];
+        for c in 0..dim {
+            for &r in rowval[colptr[c]..colptr[c + 1]].iter().filter(|&&r| r != c) {
+                upper_ptr[r + 1] += 1;
+            }
+        }
+        for k in 0..dim {
+            upper_ptr[k + 1] += upper_ptr[k];
+        }
+        let mut next = upper_ptr[..dim].to_vec();
+        let mut upper_rows = vec![(0u32, 0u32); upper_ptr[dim]];
+        for c in 0..dim {
+            for p in colptr[c]..colptr[c + 1] {
+                let r = rowval[p];
+                if r != c {
+                    upper_rows[next[r]] = (c as u32, p as u32);
+                    next[r] += 1;
+                }
+            }
+        }
+        if values.len() >= u32::MAX as usize || dim >= u32::MAX as usize {
+            return Err("KKT too large for 32-bit indices".into());
+        }
+        Ok(Self { nf, m, colptr, rowval, values, diag, hess_scatter, jac_pos, upper_ptr, upper_rows, ldl })
     }
 
     pub fn dim(&self) -> usize {
@@ -134,8 +158,27 @@ impl Kkt {
         self.ldl.solve(rhs);
     }
 
-    /// y = K x with the matrix as filled (for iterative refinement).
+    /// y = K x with the matrix as filled (for iterative refinement). Each y_k is summed in a
+    /// register: column k's entries of the upper triangle in storage order, then row k's
+    /// entries right of the diagonal by increasing column (the order in which the column-wise
+    /// loop of [`Kkt::multiply_by_columns`] adds them, so the two agree to the bit).
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
+        for (k, yk) in y.iter_mut().enumerate().take(self.dim()) {
+            let (a, b) = (self.colptr[k], self.colptr[k + 1]);
+            let mut s = 0.0;
+            for (&r, &v) in self.rowval[a..b].iter().zip(&self.values[a..b]) {
+                s += v * x[r];
+            }
+            for &(c, p) in &self.upper_rows[self.upper_ptr[k]..self.upper_ptr[k + 1]] {
+                s += self.values[p as usize] * x[c as usize];
+            }
+            *yk = s;
+        }
+    }
+
+    /// y = K x column by column (the reference [`Kkt::multiply`] is tested against).
+    #[cfg(test)]
+    fn multiply_by_columns(&self, x: &[f64], y: &mut [f64]) {
         y.fill(0.0);
         for c in 0..self.dim() {
             for p in self.colptr[c]..self.colptr[c + 1] {
@@ -158,6 +201,31 @@ mod tests {
 
     /// Factorisations and solves per timed round of the variants below.
     const TIMING_REPS: usize = 20;
+
+    /// The row-wise product equals the column-wise one to the bit (the interior point's
+    /// iterates depend on it through the iterative refinement).
+    #[test]
+    fn the_row_wise_product_equals_the_column_wise_one_to_the_bit() {
+        let p = catalog::ch5_three_region(2, 5);
+        let g = p.guess.clone();
+        let tr = Transcription::new(p.ocp).unwrap();
+        let x = tr.initial_point(&g).unwrap();
+        let (n, m) = (tr.n(), tr.m());
+        let (mut grad, mut c, mut jac) = (vec![0.0; n], vec![0.0; m], vec![0.0; tr.jac_structure().len()]);
+        tr.eval_derivs(&x, &mut grad, &mut c, &mut jac).unwrap();
+        let mut blocks: Vec<Vec<f64>> = tr.hess_blocks().iter().map(|b| vec![0.0; b.dim() * b.dim()]).collect();
+        tr.eval_hess(&x, 1.0, &vec![0.3; m], &mut blocks).unwrap();
+        let fixed = vec![false; n];
+        let mut kkt = Kkt::new(&tr, &fixed).unwrap();
+        let dim = kkt.dim();
+        kkt.fill(&blocks, &jac, &vec![0.7; n], &vec![1e-3; m]);
+        let v: Vec<f64> = (0..dim).map(|i| ((i * 37) % 11) as f64 / 3.0 - 1.7).collect();
+        let (mut a, mut b) = (vec![0.0; dim], vec![1.0; dim]);
+        kkt.multiply(&v, &mut a);
+        kkt.multiply_by_columns(&v, &mut b);
+        assert!(a.iter().zip(&b).all(|(p, q)| p.to_bits() == q.to_bits()));
+        assert!(a.iter().any(|&p| p != 0.0));
+    }
 
     /// The LDL^T variants on the Ch. 6 (1 x 8) KKT matrix agree (inertia, residual, solution
     /// against the plain up-looking reference), and their times side by side for information

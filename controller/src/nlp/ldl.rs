@@ -3,7 +3,7 @@
 //! The up-looking algorithm of Davis's LDL (T. A. Davis, "Algorithm 849: a concise sparse
 //! Cholesky factorization package", ACM TOMS 31(4), 2005), with everything that depends only
 //! on the pattern done once: the fill-reducing ordering (AMD, from faer), the elimination
-//! tree, the pattern of every row of L in topological order and the position of every entry
+//! tree, the pattern of every row of L in increasing column order (a topological order) and the position of every entry
 //! of L. A numeric factorisation is then two tight loops over precomputed indices: no
 //! elimination-tree walks and no permutation of the matrix (the caller's values are
 //! scattered straight into permuted order by a precomputed map). The KKT matrix is
@@ -16,10 +16,9 @@
 //! which the compiler vectorises, instead of one indexed entry at a time. Each row's columns
 //! are processed in increasing order (a topological order of the elimination tree).
 
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering};
-use faer::sparse::linalg::SupernodalThreshold;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMatRef;
-use faer::Side;
 
 /// Counts of positive, negative and zero pivots of D.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,7 +38,7 @@ pub(crate) struct Ldl {
     ci: Vec<usize>,
     /// Position in the permuted values of each entry of the caller's upper CSC values.
     scatter: Vec<usize>,
-    /// Row patterns of L (rows k: `rows[rp[k]..rp[k+1]]`, topological order) and, for each of
+    /// Row patterns of L (rows k: `rows[rp[k]..rp[k+1]]`, increasing columns) and, for each of
     /// those entries (k, j), the position of L[k, j] in column j's storage.
     rp: Vec<usize>,
     rows: Vec<usize>,
@@ -48,6 +47,9 @@ pub(crate) struct Ldl {
     lp: Vec<usize>,
     li: Vec<u32>,
     lx: Vec<f64>,
+    /// Per column j, how many of its first entries are the contiguous rows j+1, j+2, ...
+    /// (the solves run over those without index loads).
+    contig: Vec<u32>,
     d: Vec<f64>,
     /// 1 / d, so the row loop multiplies instead of dividing.
     dinv: Vec<f64>,
@@ -107,48 +109,33 @@ impl Ldl {
     /// (`usize::MAX`: none, every update entry by entry).
     pub fn with_wide(n: usize, colptr: &[usize], rowval: &[usize], wide: usize) -> Result<Self, String> {
         let symb = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
-        let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-            ..Default::default()
-        };
-        let faer_symbolic = factorize_symbolic_cholesky(symb, Side::Upper, SymmetricOrdering::Amd, params)
+        // The AMD ordering alone (faer's symbolic Cholesky would compute it the same way and
+        // then a symbolic factorisation this analysis does itself below).
+        let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+        let mut mem = MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(n, rowval.len()))
+            .map_err(|_| "KKT ordering: out of memory".to_string())?;
+        amd::order_maybe_unsorted(&mut perm, &mut perm_inv, symb, amd::Control::default(), MemStack::new(&mut mem))
             .map_err(|e| format!("KKT ordering: {e:?}"))?;
-        let perm: Vec<usize> = match faer_symbolic.perm() {
-            Some(p) => p.arrays().0.to_vec(),
-            None => (0..n).collect(),
-        };
         let mut inv = vec![0; n];
         for (new, &old) in perm.iter().enumerate() {
             inv[old] = new;
         }
         // The permuted upper triangle: entry (r, c) of the original goes to (inv r, inv c),
         // swapped into the upper triangle.
-        let mut entries: Vec<(usize, usize, usize)> = Vec::with_capacity(rowval.len());
+        let mut entries: Vec<(usize, usize)> = Vec::with_capacity(rowval.len());
         for c in 0..n {
-            for p in colptr[c]..colptr[c + 1] {
-                let (a, b) = (inv[rowval[p]], inv[c]);
-                entries.push((a.min(b), a.max(b), p));
+            for &r in &rowval[colptr[c]..colptr[c + 1]] {
+                let (a, b) = (inv[r], inv[c]);
+                entries.push((a.min(b), a.max(b)));
             }
         }
-        entries.sort_unstable_by_key(|&(r, c, _)| (c, r));
-        let mut cp = vec![0; n + 1];
-        let mut ci = Vec::with_capacity(entries.len());
-        let mut scatter = vec![0; rowval.len()];
-        for (q, &(r, c, p)) in entries.iter().enumerate() {
-            cp[c + 1] += 1;
-            ci.push(r);
-            scatter[p] = q;
-        }
-        for c in 0..n {
-            cp[c + 1] += cp[c];
-        }
-        // Elimination tree and the row patterns of L (Davis's ldl_symbolic, then the ereach of
-        // ldl_numeric, kept).
+        let (cp, ci, scatter) = super::csc_of_coords(&entries, n, n);
+        // Elimination tree and the row patterns of L (Davis's ldl_symbolic, with each row's
+        // reach kept and sorted).
         let mut parent = vec![usize::MAX; n];
         let mut flag = vec![usize::MAX; n];
         let mut lnz = vec![0usize; n];
         let (mut rp, mut rows) = (vec![0; n + 1], Vec::new());
-        let mut stack = Vec::with_capacity(n);
         for k in 0..n {
             flag[k] = k;
             let start = rows.len();
@@ -157,18 +144,18 @@ impl Ldl {
                 if i >= k {
                     continue;
                 }
-                stack.clear();
                 while flag[i] != k {
                     if parent[i] == usize::MAX {
                         parent[i] = k;
                     }
-                    stack.push(i);
+                    rows.push(i);
                     flag[i] = k;
                     i = parent[i];
                 }
-                // This path (i first, its ancestors after) goes in front of the pattern so far.
-                rows.splice(start..start, stack.iter().copied());
             }
+            // Increasing column order: a topological order of the elimination tree (a
+            // column's parent is a later column).
+            rows[start..].sort_unstable();
             for &j in &rows[start..] {
                 lnz[j] += 1;
             }
@@ -216,7 +203,6 @@ impl Ldl {
         for k in 0..n {
             ent.clear();
             ent.extend((rp[k]..rp[k + 1]).map(|q| (rows[q], lpos[q])));
-            ent.sort_unstable();
             let mut q = 0;
             while q < ent.len() {
                 let (j, pos) = ent[q];
@@ -244,7 +230,9 @@ impl Ldl {
             return Err("KKT too large for 31-bit indices".into());
         }
         let nnz_l = lp[n];
+        let contig = (0..n).map(|j| (0..cc(j)).take_while(|&t| li[lp[j] + t] == j + 1 + t).count() as u32).collect();
         Ok(Self {
+            contig,
             op_ptr,
             ops,
             runs,
@@ -400,7 +388,7 @@ impl Ldl {
     }
 
     /// The plain up-looking factorisation (every update entry by entry, the row patterns in
-    /// the elimination tree's topological order, division by the pivots): the reference the
+    /// increasing column order, division by the pivots): the reference the
     /// tests compare [`Ldl::factor`] with, also in speed.
     #[cfg(test)]
     pub fn factor_reference(&mut self, values: &[f64]) -> Option<Inertia> {
@@ -436,7 +424,10 @@ impl Ldl {
         Some(inertia)
     }
 
-    /// Solve with the last factorisation, in place (`rhs` in the caller's ordering).
+    /// Solve with the last factorisation, in place (`rhs` in the caller's ordering). A
+    /// column's leading run of contiguous rows (most of a supernode's column) is done without
+    /// index loads; every entry of y receives the same operations in the same order as entry
+    /// by entry.
     pub fn solve(&mut self, rhs: &mut [f64]) {
         let n = self.n;
         let y = &mut self.y;
@@ -447,7 +438,11 @@ impl Ldl {
             let yj = y[j];
             if yj != 0.0 {
                 let (a, b) = (self.lp[j], self.lp[j + 1]);
-                for (&i, &l) in self.li[a..b].iter().zip(&self.lx[a..b]) {
+                let c = self.contig[j] as usize;
+                for (v, &l) in y[j + 1..j + 1 + c].iter_mut().zip(&self.lx[a..a + c]) {
+                    *v -= l * yj;
+                }
+                for (&i, &l) in self.li[a + c..b].iter().zip(&self.lx[a + c..b]) {
                     // SAFETY: every row index of L is below n = y.len() (symbolic phase).
                     unsafe { *y.get_unchecked_mut(i as usize) -= l * yj };
                 }
@@ -456,21 +451,28 @@ impl Ldl {
         for (v, &dk) in y.iter_mut().zip(&self.dinv) {
             *v *= dk;
         }
-        // Back substitution: each column's dot product in four partial sums, so the additions
-        // do not wait on one another (a single running sum is a chain of dependent adds).
+        // Back substitution: each column's dot product in four partial sums (entry q of every
+        // group of four into sum q, the rest into sum 0), so the additions do not wait on one
+        // another (a single running sum is a chain of dependent adds).
         for j in (0..n).rev() {
             let (a, b) = (self.lp[j], self.lp[j + 1]);
-            let (li, lx) = (&self.li[a..b], &self.lx[a..b]);
+            let groups = (b - a) / 4;
+            let dense = groups.min(self.contig[j] as usize / 4);
             let mut acc = [0.0f64; 4];
-            let (li4, lx4) = (li.chunks_exact(4), lx.chunks_exact(4));
-            let (ri, rx) = (li4.remainder(), lx4.remainder());
-            for (ic, lc) in li4.zip(lx4) {
+            let (ld, yd) = (&self.lx[a..a + 4 * dense], &y[j + 1..j + 1 + 4 * dense]);
+            for (lc, yc) in ld.chunks_exact(4).zip(yd.chunks_exact(4)) {
+                for q in 0..4 {
+                    acc[q] += lc[q] * yc[q];
+                }
+            }
+            let (gi, gx) = (&self.li[a + 4 * dense..a + 4 * groups], &self.lx[a + 4 * dense..a + 4 * groups]);
+            for (ic, lc) in gi.chunks_exact(4).zip(gx.chunks_exact(4)) {
                 for q in 0..4 {
                     // SAFETY: as above.
                     acc[q] += lc[q] * unsafe { *y.get_unchecked(ic[q] as usize) };
                 }
             }
-            for (&i, &l) in ri.iter().zip(rx) {
+            for (&i, &l) in self.li[a + 4 * groups..b].iter().zip(&self.lx[a + 4 * groups..b]) {
                 // SAFETY: as above.
                 acc[0] += l * unsafe { *y.get_unchecked(i as usize) };
             }

@@ -145,6 +145,52 @@ pub(crate) fn csc_pattern(pos: &[(usize, usize)], ncols: usize) -> (Vec<usize>, 
     (colptr, pos.iter().map(|p| p.0).collect())
 }
 
+/// The CSC pattern (rows sorted, duplicates merged) of the entries `coords` = (row, column)
+/// of a matrix with `ncols` columns, and the position of every entry of `coords` in it.
+/// Two counting sorts (by row, then stably by column): linear in the entries.
+pub(crate) fn csc_of_coords(
+    coords: &[(usize, usize)],
+    nrows: usize,
+    ncols: usize,
+) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let bucket = |key: &dyn Fn(usize) -> usize, order: &[usize], len: usize| {
+        let mut start = vec![0usize; len + 1];
+        for &k in order {
+            start[key(k) + 1] += 1;
+        }
+        for j in 0..len {
+            start[j + 1] += start[j];
+        }
+        let mut out = vec![0usize; order.len()];
+        for &k in order {
+            let b = &mut start[key(k)];
+            out[*b] = k;
+            *b += 1;
+        }
+        out
+    };
+    let all: Vec<usize> = (0..coords.len()).collect();
+    let by_row = bucket(&|k| coords[k].0, &all, nrows);
+    let sorted = bucket(&|k| coords[k].1, &by_row, ncols);
+    let mut colptr = vec![0usize; ncols + 1];
+    let mut rowval = Vec::with_capacity(coords.len());
+    let mut slot = vec![0usize; coords.len()];
+    let mut last = (usize::MAX, usize::MAX);
+    for &k in &sorted {
+        let (r, c) = coords[k];
+        if (r, c) != last {
+            rowval.push(r);
+            colptr[c + 1] += 1;
+            last = (r, c);
+        }
+        slot[k] = rowval.len() - 1;
+    }
+    for j in 0..ncols {
+        colptr[j + 1] += colptr[j];
+    }
+    (colptr, rowval, slot)
+}
+
 /// Position of entry (r, c) in a CSC pattern (the entry must exist).
 pub(crate) fn csc_find(colptr: &[usize], rowval: &[usize], r: usize, c: usize) -> usize {
     let (lo, hi) = (colptr[c], colptr[c + 1]);
@@ -154,4 +200,35 @@ pub(crate) fn csc_find(colptr: &[usize], rowval: &[usize], r: usize, c: usize) -
 /// Every value finite?
 pub(crate) fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counting-sort layout equals the sort-and-deduplicate one it replaced, entry for
+    /// entry, with every coordinate's position pointing at its own (row, column).
+    #[test]
+    fn csc_of_coords_sorts_merges_and_places_every_entry() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |k: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % k as u64) as usize
+        };
+        let (nrows, ncols) = (37, 23);
+        let coords: Vec<(usize, usize)> = (0..400).map(|_| (next(nrows), next(ncols))).collect();
+        let (colptr, rowval, slot) = csc_of_coords(&coords, nrows, ncols);
+        let mut pos = coords.clone();
+        pos.sort_unstable_by_key(|&(r, c)| (c, r));
+        pos.dedup();
+        let (cp, rv) = csc_pattern(&pos, ncols);
+        assert_eq!((&colptr, &rowval), (&cp, &rv));
+        for (k, &(r, c)) in coords.iter().enumerate() {
+            assert_eq!(slot[k], csc_find(&colptr, &rowval, r, c));
+            assert_eq!(rowval[slot[k]], r);
+            assert!((colptr[c]..colptr[c + 1]).contains(&slot[k]));
+        }
+    }
 }
