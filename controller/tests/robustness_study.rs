@@ -174,17 +174,19 @@ fn noise_study_perturbs_the_measured_pose_and_is_deterministic_per_seed() {
     assert_ne!(read(&exact.join("time_series.csv")), a);
 }
 
-/// `DriverSettings::sqp_rescue`: on the S1 plant, MPC4 reaches the step at 13.0 s (the second
-/// block entering the LIDAR range) where the interior point ends every OCP without a plan
-/// (off: "no OCP solved", the fail-safe); with the SQP solving that step's OCPs again (the
-/// robust controller's default) the step has a plan and its SQP solves are recorded as
-/// `sqp_rescue`. The solve budget is lifted so the run does not depend on the load.
+/// `DriverSettings::sqp_rescue` with `--nlp-solver ipm`: on the S1 plant, MPC4 reaches the
+/// step at 13.0 s (the second block entering the LIDAR range) where the interior point ends
+/// every OCP without a plan (off: "no OCP solved", the fail-safe); with the SQP solving that
+/// step's OCPs again the step has a plan and its SQP solves are recorded as `sqp_rescue`. The
+/// robust controller's default, `ipm-sqp` (the SQP on every OCP the interior point leaves
+/// unsolved), has a plan at every step too. The solve budget is lifted so the run does not
+/// depend on the load.
 #[test]
 fn the_sqp_solves_a_step_the_interior_point_leaves_without_a_plan() {
     let fmu = plant_fmu();
     let dir = tempfile::tempdir().unwrap();
-    let run = |rescue: &str| {
-        let out = dir.path().join(rescue);
+    let run = |solver: &str, rescue: &str| {
+        let out = dir.path().join(format!("{solver}-{rescue}"));
         let o = agv(&[
             "-q",
             "run",
@@ -200,6 +202,8 @@ fn the_sqp_solves_a_step_the_interior_point_leaves_without_a_plan() {
             "14",
             "--solve-budget",
             "30",
+            "--nlp-solver",
+            solver,
             "--sqp-rescue",
             rescue,
             "-o",
@@ -218,10 +222,12 @@ fn the_sqp_solves_a_step_the_interior_point_leaves_without_a_plan() {
         let rescued: Vec<&str> = solves.lines().filter(|l| l.ends_with(",sqp_rescue")).collect();
         (summary["sqp_rescues"].as_u64().unwrap(), unplanned, rescued.iter().any(|l| l.contains(",Converged,")))
     };
-    let (n_off, unplanned_off, _) = run("off");
+    let (n_off, unplanned_off, _) = run("ipm", "off");
     assert_eq!(n_off, 0);
     assert!(unplanned_off >= 1, "the interior point alone leaves a step without a plan");
-    let (n_on, unplanned_on, converged) = run("on");
+    let (n_on, unplanned_on, converged) = run("ipm", "on");
     assert!(n_on > 0 && converged, "{n_on} SQP solves, one converged: {converged}");
     assert_eq!(unplanned_on, 0);
+    let (n_chain, unplanned_chain, _) = run("ipm-sqp", "off");
+    assert_eq!((n_chain, unplanned_chain), (0, 0), "ipm-sqp leaves no step without a plan");
 }

@@ -56,8 +56,9 @@ pub struct RobustnessArgs {
     pub traj_set: Option<ParamSet>,
     #[arg(long, value_name = "SET")]
     pub load_set: Option<ParamSet>,
-    /// NLP solver of the OCPs.
-    #[arg(long, value_enum, default_value_t = crate::mpc::driver::mpc_nlp_settings().solver)]
+    /// NLP solver of the OCPs (the robust controller's: the interior point, then the SQP
+    /// where it fails; docs/results/robustness.md).
+    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::IpmSqp)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
     #[arg(long)]

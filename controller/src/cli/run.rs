@@ -96,10 +96,10 @@ pub struct RunArgs {
     /// load transfer (2.47)-(2.48) (the Ch. 3 variant).
     #[arg(long)]
     pub constant_axle_loads: bool,
-    /// NLP solver of the OCPs (the interior point: docs/results/realtime.md, "The default
-    /// solver").
-    #[arg(long, value_enum, default_value_t = crate::mpc::driver::mpc_nlp_settings().solver)]
-    pub nlp_solver: crate::nlp::NlpSolverKind,
+    /// NLP solver of the OCPs [default: the controller's: ipm (docs/results/realtime.md, "The
+    /// default solver"); ipm-sqp for the robust controller (docs/results/robustness.md)].
+    #[arg(long, value_enum)]
+    pub nlp_solver: Option<crate::nlp::NlpSolverKind>,
     /// Barrier update of the interior point (with --nlp-solver ipm or ipm-sqp): adaptive
     /// (IPOPT's free/monotone modes with Mehrotra's probing; the MPC's default) or monotone
     /// (Fiacco-McCormick, the solver's default elsewhere). The MPC's OCPs start from a guess,
@@ -528,7 +528,9 @@ fn driver_flags(args: &RunArgs, d: &mut crate::mpc::DriverSettings) -> Result<()
         d.nlp.sqp.time_limit = b;
         d.nlp.ipm.time_limit = b;
     }
-    d.nlp.solver = args.nlp_solver;
+    if let Some(solver) = args.nlp_solver {
+        d.nlp.solver = solver;
+    }
     if let Some(b) = args.ipm_barrier {
         d.nlp.ipm.mu_strategy = b;
     }
@@ -611,6 +613,18 @@ mod tests {
         assert_eq!(driver(&["--scenario", "ch7"])["sqp_rescue"], true);
         assert_eq!(driver(&["--scenario", "ch7", "--sqp-rescue", "off"])["sqp_rescue"], false);
         assert_eq!(driver(&["--scenario", "ch7", "--controller", "variable-speed"])["sqp_rescue"], false);
+    }
+
+    /// The robust controller hands an OCP the interior point leaves unsolved to the SQP; the
+    /// others use the interior point alone; the flag overrides both.
+    #[test]
+    fn the_robust_controller_solves_with_the_interior_point_then_the_sqp_unless_told() {
+        let solver = |a: &[&str]| driver(a)["nlp"]["solver"].as_str().map(String::from);
+        assert_eq!(solver(&["--scenario", "ch7"]).as_deref(), Some("ipmsqp"));
+        assert_eq!(solver(&["--scenario", "ch7", "--nlp-solver", "ipm"]).as_deref(), Some("ipm"));
+        assert_eq!(solver(&["--scenario", "ch7", "--controller", "variable-speed"]).as_deref(), Some("ipm"));
+        assert_eq!(solver(&["--scenario", "ch5-tc1"]).as_deref(), Some("ipm"));
+        assert_eq!(solver(&["--scenario", "ch5-tc1", "--nlp-solver", "sqp"]).as_deref(), Some("sqp"));
     }
 
     /// The variable-speed controller warm starts its OCPs; the robust one and the
