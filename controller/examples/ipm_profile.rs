@@ -3,8 +3,11 @@
 //! `ipm_profile [REPEATS]`: per problem, the median solve time with the KKT analysis done in
 //! every solve (as the cross-check runs) and kept between solves, and the median split into
 //! functions and Jacobians, Hessians, KKT factorisations and solves, and the rest.
-//! `AGV_IPM_MU_STRATEGY=monotone` uses the monotone barrier update instead of the MPC's
-//! adaptive one.
+//! The interior point runs with the cross-check's settings (`common::crosscheck_ipm`);
+//! `AGV_IPM_MU_STRATEGY=monotone` uses the monotone barrier update instead of the MPC's.
+#[path = "common/mod.rs"]
+mod common;
+
 use agv::nlp::{IpmSettings, IpmSolver, KktCache, MuStrategy, Nlp, NlpResult, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
@@ -54,16 +57,7 @@ fn profile<M: OcpModel>(p: Problem<M>, name: &str, st: &IpmSettings, repeats: us
 
 fn main() {
     let repeats = std::env::args().nth(1).and_then(|v| v.parse().ok()).unwrap_or(20);
-    let mut st = IpmSettings {
-        tol_stationarity: 1e-8,
-        tol_complementarity: 1e-8,
-        acceptable_stationarity: 1e-6,
-        acceptable_complementarity: 1e-6,
-        acceptable_iter: 15,
-        max_iter: 3000,
-        mu_strategy: MuStrategy::Adaptive,
-        ..IpmSettings::default()
-    };
+    let mut st = common::crosscheck_ipm();
     if std::env::var("AGV_IPM_MU_STRATEGY").as_deref() == Ok("monotone") {
         st.mu_strategy = MuStrategy::Monotone;
     }

@@ -13,6 +13,9 @@
 //!
 //! Usage: `ocp_crosscheck --out DIR [--repeats K] [--linsolver qdldl|faer|auto]`
 
+#[path = "common/mod.rs"]
+mod common;
+
 use agv::nlp::{IpmSettings, IpmSolver, KktCache, MuStrategy, Nlp, SqpSettings, SqpSolver, WarmStart};
 use agv::ocp::catalog::{self, Problem};
 use agv::ocp::{OcpModel, Transcription};
@@ -228,28 +231,10 @@ fn main() -> Result<()> {
     let mut out = None;
     let mut repeats = 20usize;
     // The SQP with its defaults (its QPs are solved to 1e-8, so complementarity is tight
-    // anyway); the interior-point method with complementarity and stationarity at 1e-8, since
-    // its objective is off by about the final barrier parameter times the bound count, and
-    // IPOPT's acceptable test (overall error 1e-6 held for 15 iterations, 3000 iterations at
-    // most) instead of the looser 1e-4 of the default: at 1e-4 it stopped on Ch. 6 (1 x 8)
-    // 1.1e-4 above the optimum, creeping along a direction of negative curvature
-    // (docs/results/realtime.md, section 0).
-    // The interior point's barrier update is the MPC's (`mpc_nlp_settings`: the adaptive
-    // update, which the closed loop runs), so the headline times the solver as the MPC
-    // configures it; `AGV_IPM_MU_STRATEGY=monotone` gives the solver's own default.
+    // anyway); the interior point with the cross-check's settings (`common::crosscheck_ipm`);
+    // `AGV_IPM_MU_STRATEGY=monotone` gives the solver's own barrier update.
     let mut settings = SqpSettings::default();
-    let mpc = agv::mpc::driver::mpc_nlp_settings().ipm;
-    let mut ipm = IpmSettings {
-        mu_strategy: mpc.mu_strategy,
-        mu_strategy_warm: mpc.mu_strategy_warm,
-        tol_stationarity: 1e-8,
-        tol_complementarity: 1e-8,
-        acceptable_stationarity: 1e-6,
-        acceptable_complementarity: 1e-6,
-        acceptable_iter: 15,
-        max_iter: 3000,
-        ..IpmSettings::default()
-    };
+    let mut ipm = common::crosscheck_ipm();
     // AGV_IPM_MU_STRATEGY=monotone|adaptive (AGV_IPM_MU_STRATEGY_WARM for the warm re-solves) and
     // AGV_IPM_SAFEGUARD override the barrier update.
     match std::env::var("AGV_IPM_MU_STRATEGY").as_deref() {

@@ -6,7 +6,8 @@
 //! random-field study comes with the reason the run gives for it (docs/random-fields.md).
 
 use crate::mpc::StepPlan;
-use crate::oracle::Verdict;
+use crate::oracle::{self, OracleResult, OracleSettings, Verdict};
+use crate::scenario::Scenario;
 use crate::sim::closed_loop::{Outcome, Sample};
 use serde::{Deserialize, Serialize};
 
@@ -259,6 +260,25 @@ pub fn account(
         target_distance: (outcome == Outcome::TaskIncomplete).then(|| (e.out.x - target.0).hypot(e.out.y - target.1)),
         margin_path,
         mechanism,
+    })
+}
+
+/// The latest MPC step at or before `t_event` from whose plant state (the first sample at or
+/// after the step) the oracle with `settings` still finds a way to the target, the kind of
+/// plan that step chose, and the oracle's search: where the truck was last not yet lost.
+/// Steps are tried latest first until one finds a way (`None`: none does).
+pub fn last_escape(
+    sc: &Scenario,
+    settings: &OracleSettings,
+    plans: &[StepPlan],
+    samples: &[Sample],
+    t_event: f64,
+) -> Option<(f64, PlanKind, OracleResult)> {
+    plans.iter().rev().filter(|p| p.t <= t_event + 1e-9).find_map(|p| {
+        let q = samples.iter().find(|q| q.t >= p.t - 1e-9)?;
+        let o = &q.out;
+        let r = oracle::search_from(sc, settings, [o.x, o.y, o.psi, o.v, o.yaw_rate, q.steering]);
+        (r.verdict == Verdict::Path).then(|| (p.t, PlanKind::of(p), r))
     })
 }
 

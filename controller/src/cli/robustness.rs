@@ -58,7 +58,7 @@ pub struct RobustnessArgs {
     pub load_set: Option<ParamSet>,
     /// NLP solver of the OCPs (the robust controller's: the interior point, then the SQP
     /// where it fails; docs/results/robustness.md).
-    #[arg(long, value_enum, default_value_t = crate::nlp::NlpSolverKind::IpmSqp)]
+    #[arg(long, value_enum, default_value_t = crate::mpc::robust::NLP_SOLVER)]
     pub nlp_solver: crate::nlp::NlpSolverKind,
     /// Wall-time budget of one OCP solve [s] [default: the controller's, 1 s].
     #[arg(long)]

@@ -439,19 +439,12 @@ fn field_run(
     if let Some(a) = account.as_mut().filter(|_| s.outcome == Outcome::Collision) {
         if study.controller == ControllerKind::ConstantSpeed {
             let settings = OracleSettings { clearance: 0.0, ..os.clone() };
-            for p in res.plans.iter().rev().filter(|p| p.t <= a.t + 1e-9) {
-                let Some(q) = res.samples.iter().find(|q| q.t >= p.t - 1e-9) else { continue };
-                let o = &q.out;
-                let r = oracle::search_from(&sc, &settings, [o.x, o.y, o.psi, o.v, o.yaw_rate, q.steering]);
-                if r.verdict == Verdict::Path {
-                    a.last_escape = Some(p.t);
-                    a.last_escape_plan = Some(crate::batch::failure::PlanKind::of(p));
-                    write(
-                        &ctx.dir.join("oracle-escape.json"),
-                        serde_json::to_vec_pretty(&serde_json::json!({ "t": p.t, "search": r }))?,
-                    )?;
-                    break;
-                }
+            if let Some((t, kind, r)) =
+                crate::batch::failure::last_escape(&sc, &settings, &res.plans, &res.samples, a.t)
+            {
+                (a.last_escape, a.last_escape_plan) = (Some(t), Some(kind));
+                let escape = serde_json::json!({ "t": t, "search": r });
+                write(&ctx.dir.join("oracle-escape.json"), serde_json::to_vec_pretty(&escape)?)?;
             }
         }
     }

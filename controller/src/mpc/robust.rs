@@ -51,6 +51,11 @@ impl RobustSettings {
     }
 }
 
+/// The robust controller's NLP solver: the interior point, then the SQP from the same guess on
+/// every OCP it leaves unsolved (MPC3 and MPC4 clear the 50 LHD plants only so,
+/// docs/results/robustness.md).
+pub const NLP_SOLVER: crate::nlp::NlpSolverKind = crate::nlp::NlpSolverKind::IpmSqp;
+
 /// A Ch. 7 NLMPC's configuration: the Ch. 6 configuration and what Ch. 7 adds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -63,7 +68,7 @@ impl Config {
     /// - no prediction margin on F_z,threshold: the worst-case sets take its place, the
     ///   thesis's (7.16)-(7.17) (with the 500 N margin MPC4 failed 2 of the 50 LHD plants);
     /// - every OCP the interior point leaves unsolved goes to the SQP from the same guess
-    ///   ([`crate::nlp::NlpSolverKind::IpmSqp`]; with `--nlp-solver ipm` the SQP solves again
+    ///   ([`NLP_SOLVER`]; with `--nlp-solver ipm` the SQP solves again
     ///   only where the interior point leaves a whole step without a plan,
     ///   [`super::driver::DriverSettings::sqp_rescue`]);
     /// - fall-back margins from 0.9 and 0.8 l_SM ([`super::driver::graded_margins`]).
@@ -76,7 +81,7 @@ impl Config {
     ) -> variable_speed::Config {
         let mut base = variable_speed::Config::for_scenario(scenario, r_lidar, limits);
         base.ocp.fz_margin = 0.0;
-        base.driver.nlp.solver = crate::nlp::NlpSolverKind::IpmSqp;
+        base.driver.nlp.solver = NLP_SOLVER;
         base.driver.sqp_rescue = true;
         // Cold starts: with the variable-speed warm start the worst-case table (S0-S6) lost
         // MPC4's clean sheet (a soft lift-off on S2) and turned two MPC0 failures into wheel

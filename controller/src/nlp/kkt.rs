@@ -91,6 +91,9 @@ impl Kkt {
             ldl.work()
         );
         let values = vec![0.0; rowval.len()];
+        if values.len() >= u32::MAX as usize || dim >= u32::MAX as usize {
+            return Err("KKT too large for 32-bit indices".into());
+        }
         let mut upper_ptr = vec![0usize; dim + 1];
         for c in 0..dim {
             for &r in rowval[colptr[c]..colptr[c + 1]].iter().filter(|&&r| r != c) {
@@ -110,9 +113,6 @@ impl Kkt {
                     next[r] += 1;
                 }
             }
-        }
-        if values.len() >= u32::MAX as usize || dim >= u32::MAX as usize {
-            return Err("KKT too large for 32-bit indices".into());
         }
         Ok(Self { nf, m, colptr, rowval, values, diag, hess_scatter, jac_pos, upper_ptr, upper_rows, ldl })
     }
@@ -202,23 +202,39 @@ mod tests {
     /// Factorisations and solves per timed round of the variants below.
     const TIMING_REPS: usize = 20;
 
+    /// The KKT matrix of `tr` at its initial point from `guess`, the Lagrangian Hessian with
+    /// multipliers `lam` on every row, filled with the diagonals `dx` and `dc`; variables whose
+    /// bounds meet are left out.
+    fn kkt_at_guess<M: crate::ocp::OcpModel>(
+        tr: &Transcription<M>,
+        guess: &crate::ocp::Guess,
+        lam: f64,
+        dx: f64,
+        dc: f64,
+    ) -> Kkt {
+        let x = tr.initial_point(guess).unwrap();
+        let (n, m) = (tr.n(), tr.m());
+        let (mut grad, mut c, mut jac) = (vec![0.0; n], vec![0.0; m], vec![0.0; tr.jac_structure().len()]);
+        tr.eval_derivs(&x, &mut grad, &mut c, &mut jac).unwrap();
+        let mut blocks: Vec<Vec<f64>> = tr.hess_blocks().iter().map(|b| vec![0.0; b.dim() * b.dim()]).collect();
+        tr.eval_hess(&x, 1.0, &vec![lam; m], &mut blocks).unwrap();
+        let (mut xl, mut xu) = (vec![0.0; n], vec![0.0; n]);
+        tr.var_bounds(&mut xl, &mut xu);
+        let fixed: Vec<bool> = (0..n).map(|j| xl[j] >= xu[j]).collect();
+        let mut kkt = Kkt::new(tr, &fixed).unwrap();
+        let nf = kkt.nf;
+        kkt.fill(&blocks, &jac, &vec![dx; nf], &vec![dc; m]);
+        kkt
+    }
+
     /// The row-wise product equals the column-wise one to the bit (the interior point's
     /// iterates depend on it through the iterative refinement).
     #[test]
     fn the_row_wise_product_equals_the_column_wise_one_to_the_bit() {
         let p = catalog::ch5_three_region(2, 5);
-        let g = p.guess.clone();
         let tr = Transcription::new(p.ocp).unwrap();
-        let x = tr.initial_point(&g).unwrap();
-        let (n, m) = (tr.n(), tr.m());
-        let (mut grad, mut c, mut jac) = (vec![0.0; n], vec![0.0; m], vec![0.0; tr.jac_structure().len()]);
-        tr.eval_derivs(&x, &mut grad, &mut c, &mut jac).unwrap();
-        let mut blocks: Vec<Vec<f64>> = tr.hess_blocks().iter().map(|b| vec![0.0; b.dim() * b.dim()]).collect();
-        tr.eval_hess(&x, 1.0, &vec![0.3; m], &mut blocks).unwrap();
-        let fixed = vec![false; n];
-        let mut kkt = Kkt::new(&tr, &fixed).unwrap();
+        let kkt = kkt_at_guess(&tr, &p.guess, 0.3, 0.7, 1e-3);
         let dim = kkt.dim();
-        kkt.fill(&blocks, &jac, &vec![0.7; n], &vec![1e-3; m]);
         let v: Vec<f64> = (0..dim).map(|i| ((i * 37) % 11) as f64 / 3.0 - 1.7).collect();
         let (mut a, mut b) = (vec![0.0; dim], vec![1.0; dim]);
         kkt.multiply(&v, &mut a);
@@ -234,22 +250,9 @@ mod tests {
     #[test]
     fn kkt_factor_variants_agree_and_are_timed_side_by_side() {
         let p = catalog::ch6_four_region(1, 8);
-        let g = p.guess.clone();
         let tr = Transcription::new(p.ocp).unwrap();
-        let x = tr.initial_point(&g).unwrap();
-        let (n, m) = (tr.n(), tr.m());
-        let (mut grad, mut c, mut jac) = (vec![0.0; n], vec![0.0; m], vec![0.0; tr.jac_structure().len()]);
-        tr.eval_derivs(&x, &mut grad, &mut c, &mut jac).unwrap();
-        let mut blocks: Vec<Vec<f64>> = tr.hess_blocks().iter().map(|b| vec![0.0; b.dim() * b.dim()]).collect();
-        let lam = vec![0.1; m];
-        tr.eval_hess(&x, 1.0, &lam, &mut blocks).unwrap();
-        let mut xl = vec![0.0; n];
-        let mut xu = vec![0.0; n];
-        tr.var_bounds(&mut xl, &mut xu);
-        let fixed: Vec<bool> = (0..n).map(|j| xl[j] >= xu[j]).collect();
-        let mut kkt = Kkt::new(&tr, &fixed).unwrap();
+        let kkt = kkt_at_guess(&tr, &p.guess, 0.1, 1.0, 1e-2);
         let dim = kkt.dim();
-        kkt.fill(&blocks, &jac, &vec![1.0; kkt.nf], &vec![1e-2; m]);
         // The reference (plain up-looking, as before the supernode runs), then the runs from
         // supernodes of at least this many columns.
         let mut variants: Vec<(String, Ldl, bool)> = [(usize::MAX, true), (usize::MAX, false), (4, false), (16, false)]

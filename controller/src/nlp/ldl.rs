@@ -3,8 +3,8 @@
 //! The up-looking algorithm of Davis's LDL (T. A. Davis, "Algorithm 849: a concise sparse
 //! Cholesky factorization package", ACM TOMS 31(4), 2005), with everything that depends only
 //! on the pattern done once: the fill-reducing ordering (AMD, from faer), the elimination
-//! tree, the pattern of every row of L in increasing column order (a topological order) and the position of every entry
-//! of L. A numeric factorisation is then two tight loops over precomputed indices: no
+//! tree, the pattern of every row of L in increasing column order (a topological order) and
+//! the position of every entry of L. A numeric factorisation is then two tight loops over precomputed indices: no
 //! elimination-tree walks and no permutation of the matrix (the caller's values are
 //! scattered straight into permuted order by a precomputed map). The KKT matrix is
 //! refactorised after every inertia correction of every iteration, so this is the solver's
@@ -388,8 +388,8 @@ impl Ldl {
     }
 
     /// The plain up-looking factorisation (every update entry by entry, the row patterns in
-    /// increasing column order, division by the pivots): the reference the
-    /// tests compare [`Ldl::factor`] with, also in speed.
+    /// increasing column order, division by the pivots): the reference the tests compare
+    /// [`Ldl::factor`] with, also in speed.
     #[cfg(test)]
     pub fn factor_reference(&mut self, values: &[f64]) -> Option<Inertia> {
         self.cx.fill(0.0);
